@@ -158,3 +158,52 @@ fn the_summary_line_names_what_is_not_a_contact() {
     assert!(run("moving-wrist").contains("9 contact events, 9 moves of the wrist, 14.8 s"));
     assert!(run("press").contains("3 contact events, 6.2 s"));
 }
+
+#[test]
+fn motion_columns_and_the_payload_with_its_inertia_are_written_when_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    for (scenario, header) in [
+        (
+            "moving-contacts",
+            "t,fx,fy,fz,tx,ty,tz,qw,qx,qy,qz,px,py,pz,ax,ay,az,wx,wy,wz",
+        ),
+        ("moving-contacts-pose", "t,fx,fy,fz,tx,ty,tz,qw,qx,qy,qz,px,py,pz"),
+    ] {
+        let out = dir.path().join(scenario);
+        ftloc()
+            .args(["simulate", scenario, "--out"])
+            .arg(&out)
+            .assert()
+            .success();
+        let csv = std::fs::read_to_string(out.join("wrench.csv")).unwrap();
+        assert_eq!(csv.lines().next(), Some(header));
+        let read = |name: &str| -> serde_json::Value {
+            serde_json::from_str(&std::fs::read_to_string(out.join(name)).unwrap()).unwrap()
+        };
+        let payload = read("payload.json");
+        let truth = read("truth.json");
+        assert_eq!(payload, truth["payload"]);
+        assert_eq!(payload["mass_kg"].as_f64(), Some(1.3));
+        let rows = payload["inertia_kgm2"].as_array().unwrap();
+        assert_eq!(rows.len(), 3);
+        assert!(rows.iter().all(|r| r.as_array().map(Vec::len) == Some(3)));
+        assert_eq!(rows[0][1], rows[1][0], "symmetric");
+        assert!(rows[0][1].as_f64().unwrap() != 0.0, "a product of inertia");
+        let has_imu = scenario == "moving-contacts";
+        assert_eq!(truth["imu"]["accel_noise_std_mps2"].as_f64(), has_imu.then_some(0.02));
+        assert_eq!(truth["imu"]["gyro_noise_std_radps"].as_f64(), has_imu.then_some(0.002));
+        let meta = read("wrench.meta.json");
+        let unit = |name: &str| {
+            meta["columns"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|c| c["name"] == name)
+                .map(|c| c["unit"].as_str().unwrap().to_owned())
+        };
+        assert_eq!(unit("px").as_deref(), Some("m"));
+        assert_eq!(unit("qw").as_deref(), Some("1"));
+        assert_eq!(unit("az").as_deref(), has_imu.then_some("m/s^2"));
+        assert_eq!(unit("wz").as_deref(), has_imu.then_some("rad/s"));
+    }
+}

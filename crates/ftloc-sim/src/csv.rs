@@ -3,7 +3,9 @@
 //! Plain CSV that every reader takes with its default call (pandas,
 //! polars, pyarrow, numpy): the header first (`t,fx,fy,fz,tx,ty,tz`, aliases
 //! for the `renamed-columns` scenario, plus `qw,qx,qy,qz` when orientation
-//! is simulated), then one row per sample; no comment line. What the log is
+//! is simulated, `px,py,pz` for the position and `ax,ay,az,wx,wy,wz` for
+//! the IMU when the scenario writes them), then one row per sample; no
+//! comment line. What the log is
 //! (scenario, seed, sensor, units) goes beside it: [`sidecar`] is the JSON
 //! that `ftloc simulate` writes as `wrench.meta.json`, and `truth.json`
 //! has everything.
@@ -17,7 +19,8 @@ use crate::error::Result;
 use crate::scenario::{OutputFormat, TorqueUnit};
 use crate::simulate::orientation_wxyz;
 use crate::truth::Truth;
-use ftloc_core::Sample;
+use ftloc_core::{ImuReading, Sample};
+use nalgebra::Vector3;
 
 /// Streams samples into a CSV log.
 pub struct CsvWriter<W: Write> {
@@ -77,6 +80,18 @@ impl<W: Write> CsvWriter<W> {
             let q = orientation_wxyz(sample).unwrap_or([1.0, 0.0, 0.0, 0.0]);
             let _ = write!(line, ",{},{},{},{}", q[0], q[1], q[2], q[3]);
         }
+        if self.format.position_columns {
+            let p = sample.sensor_position_in_world.unwrap_or_default();
+            let _ = write!(line, ",{},{},{}", p.x, p.y, p.z);
+        }
+        if self.format.imu_columns {
+            let imu = sample.imu.unwrap_or(ImuReading {
+                specific_force_in_sensor: Vector3::zeros(),
+                angular_velocity_in_sensor: Vector3::zeros(),
+            });
+            let (a, w) = (imu.specific_force_in_sensor, imu.angular_velocity_in_sensor);
+            let _ = write!(line, ",{},{},{},{},{},{}", a.x, a.y, a.z, w.x, w.y, w.z);
+        }
         line.push('\n');
         self.out.write_all(line.as_bytes())?;
         Ok(())
@@ -108,10 +123,16 @@ pub fn sidecar(truth: &Truth, csv_file_name: &str) -> serde_json::Value {
         .iter()
         .enumerate()
         .map(|(i, name)| {
-            let (quantity, unit) = match i {
-                0 => ("time", "s"),
-                1..=3 => ("force", "N"),
-                4..=6 => ("torque", torque_unit),
+            let (quantity, unit) = match (i, name.as_str()) {
+                (0, _) => ("time", "s"),
+                (1..=3, _) => ("force", "N"),
+                (4..=6, _) => ("torque", torque_unit),
+                (_, "px" | "py" | "pz") => ("position of the sensor origin in the world", "m"),
+                (_, "ax" | "ay" | "az") => (
+                    "accelerometer at the sensor origin, sensor frame (specific force: +9.81 upward at rest)",
+                    "m/s^2",
+                ),
+                (_, "wx" | "wy" | "wz") => ("gyro, sensor frame (angular velocity)", "rad/s"),
                 _ => ("orientation world_from_sensor (unit quaternion w, x, y, z)", "1"),
             };
             serde_json::json!({"name": name, "unit": unit, "quantity": quantity})

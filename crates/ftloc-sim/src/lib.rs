@@ -15,8 +15,11 @@
 //!   simultaneous contact, a log that starts in contact;
 //! * persistent loads ([`load`]): a cable that catches and keeps pulling;
 //! * the wrist ([`motion`]): fixed, moving through orientations, or
-//!   translating back and forth between contacts, with the tool's gravity
-//!   and inertial wrench ([`payload`]);
+//!   translating back and forth between contacts, or turning and
+//!   translating through poses, with the tool's gravity and inertial wrench
+//!   (mass, centre of mass, inertia tensor: [`payload`]);
+//! * motion data ([`imu`]): an IMU at the sensor origin (accelerometer and
+//!   gyro with their noise) and the sensor's pose, as log columns;
 //! * the sensor ([`sensor`]): datasheet presets (ATI Nano17, Mini45, Gamma,
 //!   Robotiq FT 300), noise, quantisation, range and saturation, bias and
 //!   drift, cross-talk, optional low-pass; faults: spikes (on every axis or
@@ -53,6 +56,7 @@ pub mod dmath;
 pub mod error;
 pub mod event;
 pub mod experiment;
+pub mod imu;
 pub mod load;
 pub mod motion;
 pub mod payload;
@@ -66,8 +70,9 @@ pub mod truth;
 pub use csv::{CsvWriter, write_csv};
 pub use error::{Result, SimError};
 pub use event::{ContactSpec, EventSpec, ForceProfile};
+pub use imu::ImuModel;
 pub use load::LoadSpec;
-pub use motion::Motion;
+pub use motion::{Motion, PoseWaypoint};
 pub use payload::{Payload, PayloadJson};
 pub use scenario::{ColumnStyle, Faults, OutputFormat, Scenario, SpikeShape, SpikeSpec, TorqueUnit};
 pub use sensor::{SENSOR_PRESETS, SensorModel};

@@ -16,12 +16,33 @@
 //! it moves, as on a robot that carries its tool from one touch to the next
 //! without logging accelerations. Its moves are the truth's `motion`
 //! events ([`Motion::move_intervals`]).
+//!
+//! A [`Motion::Trajectory`] goes through [`PoseWaypoint`]s (orientation and
+//! position): it holds each for `hold_secs`, then moves to the next in
+//! `move_secs`, turning along the geodesic and translating along the
+//! straight line with the same minimum-jerk law, so that every move turns
+//! about its own axis with an angular acceleration `α = k θ s̈` and
+//! accelerates the origin by `a = Rᵀ (p₁ − p₀) s̈`. Its moves are the
+//! truth's `motion` events too.
+//!
+//! Every motion also gives the sensor origin's position in the world
+//! ([`PoseState::position_in_world`], for the pose columns): a
+//! `Waypoints` or `Shuttle` path starts at the world origin.
 
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::dmath::{exp_map, log_map, quat_wxyz};
 use crate::error::{Result, SimError};
+
+/// One pose of a [`Motion::Trajectory`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PoseWaypoint {
+    /// `world_from_sensor` as `[w, x, y, z]`.
+    pub world_from_sensor_wxyz: [f64; 4],
+    /// The sensor origin in the world (m).
+    pub position_m: [f64; 3],
+}
 
 /// How the wrist moves.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -58,6 +79,25 @@ pub enum Motion {
         /// alternating in sign.
         displacement_m: Vector3<f64>,
     },
+    /// Hold each pose, then move to the next (cyclic), turning and
+    /// translating together with a minimum-jerk law (module docs).
+    Trajectory {
+        /// The poses (at least one).
+        waypoints: Vec<PoseWaypoint>,
+        /// Time spent still at each waypoint (s); the log starts with one.
+        hold_secs: f64,
+        /// Time of each move (s, > 0).
+        move_secs: f64,
+    },
+}
+
+/// The minimum-jerk time law at `u` in `[0, 1]` of a move of `move_secs`:
+/// `(s, ṡ, s̈)`.
+fn minimum_jerk(u: f64, move_secs: f64) -> (f64, f64, f64) {
+    let s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
+    let s_dot = 30.0 * u * u * (1.0 - u) * (1.0 - u) / move_secs;
+    let s_ddot = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (move_secs * move_secs);
+    (s, s_dot, s_ddot)
 }
 
 /// The wrist's state at one instant.
@@ -71,6 +111,8 @@ pub struct PoseState {
     pub alpha: Vector3<f64>,
     /// Linear acceleration of the sensor origin (m/s², sensor axes).
     pub accel: Vector3<f64>,
+    /// The sensor origin in the world (m).
+    pub position_in_world: Vector3<f64>,
     /// True while the wrist is still (within a hold or a fixed pose).
     pub still: bool,
 }
@@ -120,6 +162,20 @@ impl Motion {
                     && *move_secs > 0.0
                     && displacement_m.iter().all(|x| x.is_finite())
             }
+            Motion::Trajectory {
+                waypoints,
+                hold_secs,
+                move_secs,
+            } => {
+                !waypoints.is_empty()
+                    && waypoints
+                        .iter()
+                        .all(|w| quat_ok(&w.world_from_sensor_wxyz) && w.position_m.iter().all(|x| x.is_finite()))
+                    && hold_secs.is_finite()
+                    && *hold_secs >= 0.0
+                    && move_secs.is_finite()
+                    && *move_secs > 0.0
+            }
         };
         if ok {
             Ok(())
@@ -138,6 +194,7 @@ impl Motion {
             Motion::Fixed { .. } => false,
             Motion::Waypoints { poses_wxyz, .. } => poses_wxyz.len() > 1,
             Motion::Shuttle { displacement_m, .. } => displacement_m.norm() > 0.0,
+            Motion::Trajectory { waypoints, .. } => waypoints.len() > 1,
         }
     }
 
@@ -148,10 +205,14 @@ impl Motion {
         let (hold, mv) = match self {
             Motion::Fixed { .. } => return Vec::new(),
             Motion::Waypoints { poses_wxyz, .. } if poses_wxyz.len() < 2 => return Vec::new(),
+            Motion::Trajectory { waypoints, .. } if waypoints.len() < 2 => return Vec::new(),
             Motion::Waypoints {
                 hold_secs, move_secs, ..
             }
             | Motion::Shuttle {
+                hold_secs, move_secs, ..
+            }
+            | Motion::Trajectory {
                 hold_secs, move_secs, ..
             } => (*hold_secs, *move_secs),
         };
@@ -174,6 +235,9 @@ impl Motion {
             }
             | Motion::Shuttle {
                 hold_secs, move_secs, ..
+            }
+            | Motion::Trajectory {
+                hold_secs, move_secs, ..
             } => {
                 let period = hold_secs + move_secs;
                 let mut out = Vec::new();
@@ -195,6 +259,7 @@ impl Motion {
                 omega: Vector3::zeros(),
                 alpha: Vector3::zeros(),
                 accel: Vector3::zeros(),
+                position_in_world: Vector3::zeros(),
                 still: true,
             },
             Motion::Waypoints {
@@ -209,12 +274,19 @@ impl Motion {
                 let tau = t_secs - k * period;
                 let k = k as usize;
                 let from = quat_wxyz(poses_wxyz[k % n]);
+                // Even moves go out by the translation, odd ones come back.
+                let (start, sign) = if k.is_multiple_of(2) {
+                    (Vector3::zeros(), 1.0)
+                } else {
+                    (*move_translation_m, -1.0)
+                };
                 if tau < *hold_secs || n == 1 {
                     return PoseState {
                         world_from_sensor: from,
                         omega: Vector3::zeros(),
                         alpha: Vector3::zeros(),
                         accel: Vector3::zeros(),
+                        position_in_world: if n == 1 { Vector3::zeros() } else { start },
                         still: true,
                     };
                 }
@@ -222,17 +294,15 @@ impl Motion {
                 // Rotation from `from` to `to` in the sensor (body) frame.
                 let rot_vec = log_map(&(from.inverse() * to));
                 let u = (tau - hold_secs) / move_secs;
-                let s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
-                let s_dot = 30.0 * u * u * (1.0 - u) * (1.0 - u) / move_secs;
-                let s_ddot = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (move_secs * move_secs);
+                let (s, s_dot, s_ddot) = minimum_jerk(u, *move_secs);
                 let q = from * exp_map(&(rot_vec * s));
-                let sign = if k.is_multiple_of(2) { 1.0 } else { -1.0 };
                 let accel_world = move_translation_m * (sign * s_ddot);
                 PoseState {
                     world_from_sensor: q,
                     omega: rot_vec * s_dot,
                     alpha: rot_vec * s_ddot,
                     accel: q.inverse_transform_vector(&accel_world),
+                    position_in_world: start + move_translation_m * (sign * s),
                     still: false,
                 }
             }
@@ -246,23 +316,67 @@ impl Motion {
                 let period = hold_secs + move_secs;
                 let k = (t_secs / period).floor().max(0.0);
                 let tau = t_secs - k * period;
+                let (start, sign) = if (k as usize).is_multiple_of(2) {
+                    (Vector3::zeros(), 1.0)
+                } else {
+                    (*displacement_m, -1.0)
+                };
                 let still = PoseState {
                     world_from_sensor: q,
                     omega: Vector3::zeros(),
                     alpha: Vector3::zeros(),
                     accel: Vector3::zeros(),
+                    position_in_world: start,
                     still: true,
                 };
                 if tau < *hold_secs {
                     return still;
                 }
                 let u = (tau - hold_secs) / move_secs;
-                let s_ddot = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (move_secs * move_secs);
-                let sign = if (k as usize).is_multiple_of(2) { 1.0 } else { -1.0 };
+                let (s, _, s_ddot) = minimum_jerk(u, *move_secs);
                 PoseState {
                     accel: q.inverse_transform_vector(&(displacement_m * (sign * s_ddot))),
+                    position_in_world: start + displacement_m * (sign * s),
                     still: false,
                     ..still
+                }
+            }
+            Motion::Trajectory {
+                waypoints,
+                hold_secs,
+                move_secs,
+            } => {
+                let n = waypoints.len();
+                let period = hold_secs + move_secs;
+                let k = (t_secs / period).floor().max(0.0);
+                let tau = t_secs - k * period;
+                let k = k as usize;
+                let from = &waypoints[k % n];
+                let q0 = quat_wxyz(from.world_from_sensor_wxyz);
+                let p0 = Vector3::from(from.position_m);
+                if tau < *hold_secs || n == 1 {
+                    return PoseState {
+                        world_from_sensor: q0,
+                        omega: Vector3::zeros(),
+                        alpha: Vector3::zeros(),
+                        accel: Vector3::zeros(),
+                        position_in_world: p0,
+                        still: true,
+                    };
+                }
+                let to = &waypoints[(k + 1) % n];
+                let rot_vec = log_map(&(q0.inverse() * quat_wxyz(to.world_from_sensor_wxyz)));
+                let d = Vector3::from(to.position_m) - p0;
+                let u = (tau - hold_secs) / move_secs;
+                let (s, s_dot, s_ddot) = minimum_jerk(u, *move_secs);
+                let q = q0 * exp_map(&(rot_vec * s));
+                PoseState {
+                    world_from_sensor: q,
+                    omega: rot_vec * s_dot,
+                    alpha: rot_vec * s_ddot,
+                    accel: q.inverse_transform_vector(&(d * s_ddot)),
+                    position_in_world: p0 + d * s,
+                    still: false,
                 }
             }
         }
@@ -306,6 +420,57 @@ mod tests {
         let w_next = motion.state(t + h).omega;
         let w_prev = motion.state(t - h).omega;
         assert_relative_eq!((w_next - w_prev) / (2.0 * h), s.alpha, epsilon = 1e-4);
+    }
+
+    #[test]
+    fn a_trajectory_turns_and_translates_with_its_stated_derivatives() {
+        let motion = Motion::Trajectory {
+            waypoints: vec![
+                PoseWaypoint {
+                    world_from_sensor_wxyz: [0.0, 1.0, 0.0, 0.0],
+                    position_m: [0.0, 0.0, 0.0],
+                },
+                PoseWaypoint {
+                    world_from_sensor_wxyz: [0.5, 0.6, -0.3, 0.2],
+                    position_m: [0.2, -0.1, 0.05],
+                },
+                PoseWaypoint {
+                    world_from_sensor_wxyz: [0.1, -0.2, 0.9, 0.4],
+                    position_m: [-0.1, 0.15, 0.1],
+                },
+            ],
+            hold_secs: 0.3,
+            move_secs: 1.2,
+        };
+        assert_eq!(motion.move_intervals(3.3), vec![[0.3, 1.5], [1.8, 3.0]]);
+        let h = 1e-5;
+        for t in [0.41, 0.77, 1.23, 1.93, 2.5, 2.97] {
+            let s = motion.state(t);
+            assert!(!s.still);
+            let (prev, next) = (motion.state(t - h), motion.state(t + h));
+            let numeric_omega = log_map(&(prev.world_from_sensor.inverse() * next.world_from_sensor)) / (2.0 * h);
+            assert_relative_eq!(numeric_omega, s.omega, epsilon = 1e-7);
+            assert_relative_eq!((next.omega - prev.omega) / (2.0 * h), s.alpha, epsilon = 1e-5);
+            // The origin's acceleration: the second difference of the
+            // position, in world axes, is R a.
+            let second = (next.position_in_world - s.position_in_world * 2.0 + prev.position_in_world) / (h * h);
+            let accel_world = s.world_from_sensor.transform_vector(&s.accel);
+            assert_relative_eq!(second, accel_world, epsilon = 1e-4);
+            // Each move turns about one axis: α is parallel to ω.
+            assert!(s.omega.cross(&s.alpha).norm() <= 1e-12 * (1.0 + s.omega.norm() * s.alpha.norm()));
+        }
+        // At rest at the waypoints, with zero rates, and the second move
+        // turns about another axis than the first.
+        let at = |t: f64| motion.state(t);
+        assert!(at(1.6).still && at(1.6).omega == Vector3::zeros());
+        assert_eq!(at(1.6).position_in_world, Vector3::new(0.2, -0.1, 0.05));
+        assert_relative_eq!(
+            at(1.6).world_from_sensor,
+            quat_wxyz([0.5, 0.6, -0.3, 0.2]),
+            epsilon = 1e-12
+        );
+        let (w1, w2) = (at(0.9).omega.normalize(), at(2.4).omega.normalize());
+        assert!(w1.dot(&w2).abs() < 0.99, "{w1} {w2}");
     }
 
     #[test]

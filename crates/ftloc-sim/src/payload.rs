@@ -34,8 +34,12 @@ pub struct Payload {
     pub mass_kg: f64,
     /// Centre of mass in the sensor frame (m).
     pub com_m: Vector3<f64>,
-    /// Principal moments of inertia about the centre of mass, sensor axes (kg·m²).
-    pub inertia_kgm2: Vector3<f64>,
+    /// Inertia tensor about the centre of mass, sensor axes (kg·m²):
+    /// written as its rows `[[Ixx, Ixy, Ixz], [Iyx, Iyy, Iyz], [Izx, Izy,
+    /// Izz]]`; a three-vector (principal moments along the sensor axes, the
+    /// form of older truth files) reads as a diagonal tensor.
+    #[serde(with = "inertia_rows")]
+    pub inertia_kgm2: Matrix3<f64>,
     /// Gravity in the world frame (m/s²).
     pub gravity_world: Vector3<f64>,
 }
@@ -51,9 +55,35 @@ impl Payload {
         Self {
             mass_kg,
             com_m,
-            inertia_kgm2: Vector3::new(i_trans, i_trans, i_axis),
+            inertia_kgm2: Matrix3::from_diagonal(&Vector3::new(i_trans, i_trans, i_axis)),
             gravity_world: Vector3::from(GRAVITY_WORLD),
         }
+    }
+
+    /// The same payload with the inertia tensor `inertia_kgm2` (about the
+    /// centre of mass, sensor axes, kg·m²).
+    pub fn with_inertia(mut self, inertia_kgm2: Matrix3<f64>) -> Self {
+        self.inertia_kgm2 = inertia_kgm2;
+        self
+    }
+
+    /// A solid box of `mass_kg` and edge lengths `edges_m` (its own axes)
+    /// centred at `com_m`, its axes turned by `sensor_from_box` against the
+    /// sensor's: `I_c = R diag(m (b² + c²) / 12, ...) Rᵀ`, a full tensor
+    /// with products of inertia unless the box is aligned.
+    pub fn solid_box(
+        mass_kg: f64,
+        com_m: Vector3<f64>,
+        edges_m: Vector3<f64>,
+        sensor_from_box: &UnitQuaternion<f64>,
+    ) -> Self {
+        let (a, b, c) = (edges_m.x * edges_m.x, edges_m.y * edges_m.y, edges_m.z * edges_m.z);
+        let principal = Matrix3::from_diagonal(&(Vector3::new(b + c, a + c, a + b) * (mass_kg / 12.0)));
+        let r = sensor_from_box.to_rotation_matrix().into_inner();
+        let inertia = r * principal * r.transpose();
+        // Exactly symmetric (the product rounds each side on its own).
+        let inertia = (inertia + inertia.transpose()) * 0.5;
+        Self::new(mass_kg, com_m).with_inertia(inertia)
     }
 
     /// No mass at all.
@@ -64,19 +94,25 @@ impl Payload {
     /// Checks the values.
     ///
     /// # Errors
-    /// [`SimError::InvalidSetting`] for a negative or non-finite value.
+    /// [`SimError::InvalidSetting`] for a negative or non-finite value, or
+    /// an inertia tensor that is not symmetric with eigenvalues >= 0.
     pub fn validate(&self) -> Result<()> {
+        let i = &self.inertia_kgm2;
         let finite = self
             .com_m
             .iter()
-            .chain(self.inertia_kgm2.iter())
+            .chain(i.iter())
             .chain(self.gravity_world.iter())
             .all(|x| x.is_finite());
-        if !(self.mass_kg.is_finite() && self.mass_kg >= 0.0 && finite && self.inertia_kgm2.iter().all(|i| *i >= 0.0)) {
+        let scale = i.abs().max().max(f64::MIN_POSITIVE);
+        let physical = finite
+            && (i - i.transpose()).abs().max() <= 1e-12 * scale
+            && i.symmetric_eigenvalues().min() >= -1e-12 * scale;
+        if !(self.mass_kg.is_finite() && self.mass_kg >= 0.0 && physical) {
             return Err(SimError::InvalidSetting {
                 field: "payload",
                 value: format!("{self:?}"),
-                reason: "mass and inertia must be finite and >= 0",
+                reason: "mass must be finite and >= 0, inertia a finite symmetric tensor with eigenvalues >= 0",
             });
         }
         Ok(())
@@ -95,7 +131,7 @@ impl Payload {
         let c = &self.com_m;
         let a_c = accel + alpha.cross(c) + omega.cross(&omega.cross(c));
         let f = -a_c * self.mass_kg;
-        let inertia = Matrix3::from_diagonal(&self.inertia_kgm2);
+        let inertia = &self.inertia_kgm2;
         let tau = c.cross(&f) - (inertia * alpha + omega.cross(&(inertia * omega)));
         Wrench::new(f, tau)
     }
@@ -115,4 +151,41 @@ pub struct PayloadJson {
     pub torque_bias_nm: [f64; 3],
     /// Gravity in the world frame (m/s²).
     pub gravity_world: [f64; 3],
+    /// Inertia tensor about the centre of mass, sensor axes (kg·m²), rows.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertia_kgm2: Option<[[f64; 3]; 3]>,
+}
+
+/// The rows of a 3×3 matrix.
+pub fn rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    [
+        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
+    ]
+}
+
+/// Serde of the inertia tensor as rows (a three-vector of principal moments
+/// reads as a diagonal tensor).
+mod inertia_rows {
+    use nalgebra::{Matrix3, Vector3};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Form {
+        Rows([[f64; 3]; 3]),
+        Diagonal([f64; 3]),
+    }
+
+    pub(super) fn serialize<S: Serializer>(m: &Matrix3<f64>, s: S) -> Result<S::Ok, S::Error> {
+        super::rows(m).serialize(s)
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Matrix3<f64>, D::Error> {
+        Ok(match Form::deserialize(d)? {
+            Form::Rows(r) => Matrix3::from_row_slice(&[r[0], r[1], r[2]].concat()),
+            Form::Diagonal(v) => Matrix3::from_diagonal(&Vector3::from(v)),
+        })
+    }
 }

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::dmath::{axis_angle, radians, wxyz};
 use crate::error::{Result, SimError};
 use crate::event::{ContactSpec, EventSpec, ForceProfile};
+use crate::imu::ImuModel;
 use crate::load::LoadSpec;
 use crate::motion::Motion;
 use crate::payload::Payload;
@@ -43,6 +44,14 @@ pub struct OutputFormat {
     pub torque_unit: TorqueUnit,
     /// Header spelling.
     pub column_style: ColumnStyle,
+    /// Write the `px,py,pz` columns: the sensor origin in the world (m).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub position_columns: bool,
+    /// Write the IMU columns `ax,ay,az` (accelerometer, specific force,
+    /// m/s²) and `wx,wy,wz` (gyro, rad/s), sensor frame
+    /// ([`crate::imu`]).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub imu_columns: bool,
 }
 
 impl Default for OutputFormat {
@@ -51,6 +60,8 @@ impl Default for OutputFormat {
             orientation_columns: false,
             torque_unit: TorqueUnit::Nm,
             column_style: ColumnStyle::Standard,
+            position_columns: false,
+            imu_columns: false,
         }
     }
 }
@@ -65,7 +76,19 @@ impl OutputFormat {
         if self.orientation_columns {
             c.extend(["qw", "qx", "qy", "qz"]);
         }
+        if self.position_columns {
+            c.extend(["px", "py", "pz"]);
+        }
+        if self.imu_columns {
+            c.extend(["ax", "ay", "az", "wx", "wy", "wz"]);
+        }
         c
+    }
+
+    /// Whether the log carries motion data (an IMU, or a position with its
+    /// orientation) besides the wrench.
+    pub fn has_motion(&self) -> bool {
+        self.imu_columns || (self.position_columns && self.orientation_columns)
     }
 }
 
@@ -168,12 +191,18 @@ pub struct Scenario {
     pub loads: Vec<LoadSpec>,
     /// How the log is written.
     pub output: OutputFormat,
+    /// The IMU at the sensor origin, read when `output.imu_columns` asks
+    /// for its columns ([`crate::imu`]).
+    #[serde(default, skip_serializing_if = "ImuModel::is_default")]
+    pub imu: ImuModel,
 }
 
 /// The names of the preset scenarios, in `--help` order: the first ten,
 /// then the robot logs (what real robots do to the event layer: spikes,
-/// motion, taps, a start in contact, a cable, drift, press-and-hold).
-pub const SCENARIO_NAMES: [&str; 19] = [
+/// motion, taps, a start in contact, a cable, drift, press-and-hold), then
+/// the moving robot with motion data (free motion for `ftloc calibrate`,
+/// contacts at rest and while moving).
+pub const SCENARIO_NAMES: [&str; 23] = [
     "press",
     "impact",
     "moving-payload",
@@ -193,6 +222,10 @@ pub const SCENARIO_NAMES: [&str; 19] = [
     "cable",
     "drift",
     "hold",
+    "free-motion",
+    "free-translation",
+    "moving-contacts",
+    "moving-contacts-pose",
 ];
 
 impl Scenario {
@@ -234,6 +267,10 @@ impl Scenario {
             "cable" => robot_logs::cable(),
             "drift" => robot_logs::drift(),
             "hold" => robot_logs::hold(),
+            "free-motion" => motion_logs::free_motion(),
+            "free-translation" => motion_logs::free_translation(),
+            "moving-contacts" => motion_logs::moving_contacts(),
+            "moving-contacts-pose" => motion_logs::moving_contacts_pose(),
             _ => Err(SimError::UnknownScenario {
                 name: name.to_string(),
                 known: SCENARIO_NAMES.join(", "),
@@ -258,6 +295,7 @@ impl Scenario {
             faults: Faults::default(),
             loads: Vec::new(),
             output: OutputFormat::default(),
+            imu: ImuModel::default(),
         }
     }
 
@@ -288,6 +326,14 @@ impl Scenario {
         self.tool.validate()?;
         self.payload.validate()?;
         self.motion.validate()?;
+        self.imu.validate()?;
+        if self.output.position_columns && !self.output.orientation_columns {
+            return Err(SimError::InvalidSetting {
+                field: "output",
+                value: format!("{:?}", self.output),
+                reason: "position columns come with the orientation columns (a pose)",
+            });
+        }
         for e in &self.events {
             e.validate()?;
         }
@@ -386,6 +432,7 @@ fn pose_set(tilts: &[(f64, f64)]) -> Vec<[f64; 4]> {
         .collect()
 }
 
+mod motion_logs;
 mod robot_logs;
 
 mod presets {
@@ -407,6 +454,7 @@ mod presets {
             faults: Faults::default(),
             loads: Vec::new(),
             output: OutputFormat::default(),
+            imu: ImuModel::default(),
         }
     }
 

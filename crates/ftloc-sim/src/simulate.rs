@@ -4,14 +4,16 @@
 //! logs); [`simulate`] collects everything into a [`SimOutput`].
 //!
 //! # Per sample `i` (time `t = i / rate`)
-//! 1. The wrist state from the [`Motion`](crate::motion::Motion): orientation,
+//! 1. The wrist state from the [`Motion`]: orientation,
 //!    `ω`, `α`, `a`.
 //! 2. The contact wrench `Σ_k p_k(t) × f_k(t)` of the active event
 //!    ([`crate::event`]), and the persistent loads ([`crate::load`]).
 //! 3. Tool gravity and inertia ([`crate::payload`]).
 //! 4. The sensor ([`crate::sensor`]): cross-talk, bias, drift, noise,
 //!    low-pass, spike, saturation, quantisation.
-//! 5. A dropped sample is generated (the filter and the random streams move
+//! 5. With IMU columns, the IMU's reading ([`crate::imu`], its own random
+//!    stream `imu`); with position columns, the sensor origin's position.
+//! 6. A dropped sample is generated (the filter and the random streams move
 //!    on) but not emitted.
 //!
 //! The log's first sample is at `t = 0`; events may start before it (a
@@ -19,12 +21,13 @@
 
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
 
-use ftloc_core::{Sample, Wrench};
+use ftloc_core::{ImuReading, Sample, Wrench};
 
 use crate::dmath::{atan2, degrees, wxyz};
 use crate::error::Result;
 use crate::event::{MAX_CONTACTS, Wander};
-use crate::payload::PayloadJson;
+use crate::motion::Motion;
+use crate::payload::{Payload, PayloadJson, rows};
 use crate::rng::Rng;
 use crate::scenario::{Scenario, SpikeShape, TorqueUnit};
 use crate::sensor::{SensorInstance, quantise};
@@ -62,6 +65,9 @@ pub struct CleanSample {
     pub ideal_reading: Wrench,
     /// `world_from_sensor`.
     pub world_from_sensor: UnitQuaternion<f64>,
+    /// What the IMU would read with no noise (its gyro bias included), when
+    /// the log has IMU columns ([`crate::imu`]).
+    pub ideal_imu: Option<ImuReading>,
     /// Index in the truth's `events` of the active contact event, if any.
     pub event: Option<usize>,
     /// A spike was added to this sample.
@@ -137,6 +143,7 @@ pub struct Simulator {
     instance: SensorInstance,
     noise_rng: Rng,
     drop_rng: Rng,
+    imu_rng: Rng,
     spikes: Vec<(usize, Vector6<f64>)>,
     spike_cursor: usize,
     lp_a: f64,
@@ -305,13 +312,23 @@ impl Simulator {
             hold_interval: None,
             load_until_secs: Some(duration_secs),
         });
-        // The moves of a shuttling wrist (a tool with mass): their inertial
-        // wrench is in the reading.
-        let move_intervals = match (s.motion.shuttle_peak_acceleration(), s.payload.mass_kg > 0.0) {
-            (Some(a), true) if a > 0.0 => s.motion.move_intervals(duration_secs),
-            _ => Vec::new(),
+        // The moves of a shuttling wrist or of a trajectory (a tool with
+        // mass): their inertial wrench is in the reading.
+        let reported_moves = s.payload.mass_kg > 0.0
+            && match &s.motion {
+                Motion::Shuttle { .. } => s.motion.shuttle_peak_acceleration().is_some_and(|a| a > 0.0),
+                Motion::Trajectory { .. } => true,
+                _ => false,
+            };
+        let move_intervals = if reported_moves {
+            s.motion.move_intervals(duration_secs)
+        } else {
+            Vec::new()
         };
-        let peak_inertial_n = s.motion.shuttle_peak_acceleration().unwrap_or(0.0) * s.payload.mass_kg;
+        let peak_inertial_n = |[t0, t1]: [f64; 2]| match s.motion.shuttle_peak_acceleration() {
+            Some(a) => a * s.payload.mass_kg,
+            None => peak_inertial_force_n(&s.payload, &s.motion, t0, t1),
+        };
         let motion_truths = move_intervals.iter().map(|&[t0, t1]| EventTruth {
             index: 0,
             kind: "motion".into(),
@@ -320,7 +337,7 @@ impl Simulator {
             point_in_sensor: arr(&s.payload.com_m),
             observable: false,
             single_contact: true,
-            peak_force_n: peak_inertial_n,
+            peak_force_n: peak_inertial_n([t0, t1]),
             max_force_n: 0.0,
             max_cone_angle_deg: 0.0,
             contacts: Vec::new(),
@@ -382,7 +399,9 @@ impl Simulator {
                 force_bias_n: arr(&instance.bias_force_n),
                 torque_bias_nm: arr(&instance.bias_torque_nm),
                 gravity_world: arr(&s.payload.gravity_world),
+                inertia_kgm2: Some(rows(&s.payload.inertia_kgm2)),
             },
+            imu: s.output.imu_columns.then_some(s.imu),
             sensor_instance: instance.clone(),
             still_intervals: s.motion.still_intervals(duration_secs),
             max_inertial_force_n: 0.0,
@@ -417,6 +436,7 @@ impl Simulator {
             instance,
             noise_rng: Rng::stream(seed, "noise"),
             drop_rng: Rng::stream(seed, "drops"),
+            imu_rng: Rng::stream(seed, "imu"),
             spikes,
             spike_cursor: 0,
             lp_measured: None,
@@ -529,6 +549,7 @@ impl Simulator {
             self.load_at(t)
         };
         let payload = &self.scenario.payload;
+        let gravity_world = payload.gravity_world;
         let gravity = payload.gravity_wrench(&pose.world_from_sensor);
         let inertial = payload.inertial_wrench(&pose.omega, &pose.alpha, &pose.accel);
         self.truth.max_inertial_force_n = self.truth.max_inertial_force_n.max(inertial.force.norm());
@@ -594,16 +615,19 @@ impl Simulator {
             Vector3::new(measured[0], measured[1], measured[2]),
             Vector3::new(measured[3], measured[4], measured[5]),
         );
+        let output = &self.scenario.output;
+        let ideal_imu = output.imu_columns.then(|| {
+            self.scenario
+                .imu
+                .ideal(&pose.world_from_sensor, &pose.accel, &pose.omega, &gravity_world)
+        });
+        let imu = ideal_imu.map(|ideal| self.scenario.imu.measure(&ideal, &mut self.imu_rng));
         let sample = Sample {
             time_secs: t,
             wrench: reading,
-            world_from_sensor: self
-                .scenario
-                .output
-                .orientation_columns
-                .then_some(pose.world_from_sensor),
-            sensor_position_in_world: None,
-            imu: None,
+            world_from_sensor: output.orientation_columns.then_some(pose.world_from_sensor),
+            sensor_position_in_world: output.position_columns.then_some(pose.position_in_world),
+            imu,
         };
         let clean = CleanSample {
             index,
@@ -618,6 +642,7 @@ impl Simulator {
                 Vector3::new(ideal_lp[3], ideal_lp[4], ideal_lp[5]),
             ),
             world_from_sensor: pose.world_from_sensor,
+            ideal_imu,
             event,
             spike,
             saturated,
@@ -648,6 +673,21 @@ impl Iterator for Simulator {
         }
         None
     }
+}
+
+/// Samples per move at which [`peak_inertial_force_n`] looks for the peak.
+const PEAK_SEARCH_STEPS: u32 = 400;
+
+/// The largest inertial force `m |a_c|` (N) of the move `[t0, t1]`, over
+/// [`PEAK_SEARCH_STEPS`] evenly spaced instants: the nominal peak of a
+/// `motion` event of a [`Motion::Trajectory`].
+fn peak_inertial_force_n(payload: &Payload, motion: &Motion, t0: f64, t1: f64) -> f64 {
+    (0..=PEAK_SEARCH_STEPS)
+        .map(|i| {
+            let st = motion.state(t0 + (t1 - t0) * f64::from(i) / f64::from(PEAK_SEARCH_STEPS));
+            payload.inertial_wrench(&st.omega, &st.alpha, &st.accel).force.norm()
+        })
+        .fold(0.0, f64::max)
 }
 
 /// `[w, x, y, z]` of a sample's orientation, for writers.

@@ -3,6 +3,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use crate::imu::ImuModel;
 use crate::payload::PayloadJson;
 use crate::scenario::Scenario;
 use crate::sensor::SensorInstance;
@@ -45,6 +46,9 @@ pub struct Truth {
     /// The payload (tool gravity and sensor bias at t = 0) in the CONTRACT
     /// payload JSON form, for `ftloc locate --payload` and `ftloc calibrate`.
     pub payload: PayloadJson,
+    /// The IMU's noise and bias, when the log has IMU columns.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub imu: Option<ImuModel>,
     /// Time intervals `[t0, t1]` (s) during which the wrist was still.
     pub still_intervals: Vec<[f64; 2]>,
     /// Largest inertial force (N) of the moving wrist over the log.
@@ -80,7 +84,8 @@ pub struct EventTruth {
     /// A contact: `press`, `impact` or `hold` (press and hold, a still
     /// plateau); not a contact: `cable` (a persistent load catches: the
     /// interval is the catch, the load stays until `load_until_secs`) or
-    /// `motion` (the wrist translates: the interval is the move).
+    /// `motion` (a move of the wrist, a translation or a turn and
+    /// translation of a trajectory: the interval is the move).
     pub kind: String,
     /// Onset (s): the first instant with a non-zero force (for a contact
     /// that was on when the log started, before the log's first sample).

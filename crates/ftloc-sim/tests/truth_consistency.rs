@@ -97,9 +97,11 @@ fn events_are_separated_by_quiet_gaps_after_a_quiet_lead_in() {
             last_end = e.t_end;
         }
         assert!(truth.duration_secs >= last_end);
+        // `moving-contacts*` touch during the moves on purpose.
+        let contacts_while_moving = name.starts_with("moving-contacts");
         for m in truth.events.iter().filter(|e| e.kind == "motion") {
             assert!(m.max_force_n > 0.5 * m.peak_force_n, "{name}: a move without inertia");
-            for c in truth.contact_events() {
+            for c in truth.contact_events().filter(|_| !contacts_while_moving) {
                 assert!(
                     m.t_start >= c.t_end + 0.05 || m.t_end + 0.05 <= c.t_start,
                     "{name}: the move {}..{} s comes within 50 ms of the contact {}..{} s",

@@ -50,8 +50,9 @@ pub fn scenario_help() -> String {
     }
     s.push_str(&format!("\nSensor presets: {}\n", SENSOR_PRESETS.join(", ")));
     s.push_str(
-        "Writes OUT/wrench.csv (plain CSV, header first: t,fx,fy,fz,tx,ty,tz[,qw,qx,qy,qz]; SI unless \
-         wrench.meta.json says N*mm), OUT/wrench.meta.json (columns, units, scenario, seed) and OUT/truth.json.",
+        "Writes OUT/wrench.csv (plain CSV, header first: t,fx,fy,fz,tx,ty,tz[,qw,qx,qy,qz][,px,py,pz]\
+         [,ax,ay,az,wx,wy,wz]; SI unless wrench.meta.json says N*mm), OUT/wrench.meta.json (columns, units, \
+         scenario, seed), OUT/truth.json and, with motion columns, OUT/payload.json.",
     );
     s
 }
@@ -110,7 +111,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
 
 /// Simulates `scenario` with `seed` into `out_dir/wrench.csv`, its sidecar
 /// `out_dir/wrench.meta.json` and `out_dir/truth.json` (plus `out_dir/payload.json`, the CONTRACT payload
-/// JSON, when orientation columns are written), with a progress bar on long
+/// JSON with the inertia, when orientation, pose or IMU columns are written), with a progress bar on long
 /// runs when stderr is a terminal.
 ///
 /// # Errors
@@ -154,7 +155,7 @@ pub fn write_simulation(scenario: &Scenario, seed: u64, out_dir: &Path) -> anyho
     let truth_path = out_dir.join("truth.json");
     let json = serde_json::to_string_pretty(&truth).context("serialising the truth")?;
     fs::write(&truth_path, json + "\n").map_err(fail(format!("cannot write {}", truth_path.display())))?;
-    if truth.orientation_columns {
+    if truth.orientation_columns || truth.settings.output.has_motion() {
         // The payload in the CONTRACT form, ready for `ftloc locate --payload`.
         let payload_path = out_dir.join("payload.json");
         let json = serde_json::to_string_pretty(&truth.payload).context("serialising the payload")?;

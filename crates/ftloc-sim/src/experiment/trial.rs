@@ -172,6 +172,7 @@ pub fn run_trial(setup: &TrialSetup) -> Result<TrialOutcome> {
         faults: Faults::default(),
         loads: Vec::new(),
         output: OutputFormat::default(),
+        imu: crate::imu::ImuModel::default(),
     };
     let out = simulate(&scenario, setup.seed)?;
     let event = out.truth.events.first().ok_or(SimError::InvalidSetting {

@@ -32,9 +32,9 @@ use crate::payload::Payload;
 use crate::tool::{Site, Tool};
 
 /// Cone half-angle (degrees) of the contacts of these logs.
-const CONE_DEG: f64 = 20.0;
+pub(super) const CONE_DEG: f64 = 20.0;
 /// Wander frequency (Hz) of their 0.4–0.5 s contacts.
-const WANDER_HZ: f64 = 3.0;
+pub(super) const WANDER_HZ: f64 = 3.0;
 /// Single-sample spikes of a bad cable or ADC: 10–40 N on a force axis,
 /// 0.5–2 N·m on a torque axis.
 const ONE_AXIS_SPIKES: SpikeShape = SpikeShape::OneAxis {
@@ -54,7 +54,7 @@ fn robot_scenario(name: &str, description: &str) -> Scenario {
 }
 
 /// A press of `duration_secs` in all: 30 % ramp, 40 % hold, 30 % release.
-fn touch(duration_secs: f64, peak_force_n: f64) -> ForceProfile {
+pub(super) fn touch(duration_secs: f64, peak_force_n: f64) -> ForceProfile {
     ForceProfile::Press {
         ramp_secs: 0.3 * duration_secs,
         hold_secs: 0.4 * duration_secs,
@@ -80,7 +80,7 @@ fn probe_sites() -> [(Site, &'static str); 8] {
 }
 
 /// Peak forces (N) cycled over the contacts.
-const PEAKS_N: [f64; 5] = [8.0, 10.0, 6.0, 12.0, 9.0];
+pub(super) const PEAKS_N: [f64; 5] = [8.0, 10.0, 6.0, 12.0, 9.0];
 
 /// The `k`-th contact of the probe (sites and forces cycled).
 fn probe_contact(tool: &Tool, k: usize) -> (ContactSpec, f64) {
