@@ -194,8 +194,9 @@ fn per_contact_bounds(n: usize) -> (f64, f64) {
     (nees, z)
 }
 
-/// The uninflated NEES of every located contact, for the summary line.
-type Neeses = Vec<f64>;
+/// The uninflated NEES and max |z| of every located contact, for the
+/// summary line.
+type Neeses = Vec<(f64, f64)>;
 
 /// Checks `ftloc locate --payload` output against the truth (module docs);
 /// returns the failures, a table of the matches and the NEES values.
@@ -276,7 +277,7 @@ fn check_located(label: &str, truth: &Value, out: &Value) -> (Vec<String>, Strin
         let c = m3(&r["covariance"]);
         let nees = c.try_inverse().map_or(f64::INFINITY, |ci| e.dot(&(ci * e)));
         let z = (0..3).map(|a| (e[a] / std[a]).abs()).fold(0.0, f64::max);
-        neeses.push(nees);
+        neeses.push((nees, z));
         let _ = writeln!(
             table,
             " |e| {:.3} mm, sd {:.3} mm, NEES {nees:.2}, max|z| {z:.2}",
@@ -361,10 +362,11 @@ fn check_moving(scenario: &str) {
             without["contacts"].as_array().unwrap().len()
         );
     }
-    let mean = all.iter().sum::<f64>() / all.len().max(1) as f64;
-    let worst = all.iter().copied().fold(0.0, f64::max);
+    let mean = all.iter().map(|x| x.0).sum::<f64>() / all.len().max(1) as f64;
+    let worst = all.iter().map(|x| x.0).fold(0.0, f64::max);
+    let worst_z = all.iter().map(|x| x.1).fold(0.0, f64::max);
     eprintln!(
-        "{tables}{scenario}: {} contacts located, mean NEES {mean:.2}, worst {worst:.2}",
+        "{tables}{scenario}: {} contacts located, mean NEES {mean:.2}, worst {worst:.2}, worst max|z| {worst_z:.2} (uninflated)",
         all.len()
     );
     assert!(failures.is_empty(), "{}", failures.join("\n"));

@@ -6,7 +6,7 @@
 //! | name | what the log holds |
 //! |---|---|
 //! | `free-motion` | 20.4 s, no contact: ten 1.6 s minimum-jerk moves (turns of 70°–135° about changing axes, translations of 0.1–0.3 m) with 0.4 s holds; IMU and pose columns: the input of `ftloc calibrate` |
-//! | `free-translation` | 10 s, no contact: six 1.2 s translations at one fixed orientation (no rotation at all): the inertia cannot be identified |
+//! | `free-translation` | 10 s, no contact: six 1.2 s translations (0.27–0.44 m) at one fixed orientation (no rotation at all): the inertia cannot be identified |
 //! | `moving-contacts` | 17.3 s: seven 0.3–0.5 s presses at rest (in the 1.1 s holds) and six during the 1.6 s moves, while the tool turns and accelerates; IMU and pose columns |
 //! | `moving-contacts-pose` | `moving-contacts` with the pose columns only (no IMU): velocities and accelerations come from the differentiator |
 //!
@@ -121,7 +121,7 @@ pub(super) fn free_motion() -> Result<Scenario> {
 pub(super) fn free_translation() -> Result<Scenario> {
     let mut s = motion_scenario(
         "free-translation",
-        "10 s of free motion without any rotation: the gripper of free-motion translates 0.2-0.35 m in six 1.2 s moves at one tilted orientation; IMU and pose columns: the inertia cannot be identified from it.",
+        "10 s of free motion without any rotation: the gripper of free-motion translates 0.27-0.44 m in six 1.2 s moves at one tilted orientation; IMU and pose columns: the inertia cannot be identified from it.",
     );
     let (hold, mv) = (0.4, 1.2);
     let positions = [
