@@ -10,13 +10,14 @@ alike.
 
     indep_motion.py gen SCENARIO --seed N --out DIR
     indep_motion.py check SCENARIO (--seed N | --seeds 1,2) --ftloc PATH [--method M] [--keep DIR] [--only NAMES]
+                          [--calibrate-args ARGS]
     indep_motion.py table --ftloc PATH [--method M] [--seeds 1,2,3] [--scenarios A,B]
     indep_motion.py selftest [SCENARIO...] [--seed N]
     indep_motion.py list
 
 `gen` writes DIR/wrench.csv, DIR/truth.json and DIR/payload.json (the true payload, in the payload JSON of
 CONTRACT.md, with its inertia). `check` generates into a temporary folder (DIR with --keep, which also keeps
-ftloc's JSON), runs ftloc, prints a table and the scenario's criteria, and exits 0 when every criterion holds
+ftloc's JSON; --calibrate-args passes more arguments to `ftloc calibrate`, for studies), runs ftloc, prints a table and the scenario's criteria, and exits 0 when every criterion holds
 (or every one named by --only), 1 naming the failing ones, 2 on a usage error. `table` runs `check` for every
 scenario and seed and prints Markdown summary tables. `selftest` checks the generator itself: its kinematics
 and Newton-Euler against finite differences of the pose and of the tool's momenta, and oracle estimators
@@ -183,6 +184,7 @@ import json
 import math
 import os
 import random
+import shlex
 import shutil
 import statistics
 import subprocess
@@ -1560,6 +1562,7 @@ def evaluate_locate(truth, output, stderr=''):
         located_ok=len(plan) - len(located.failures),
         max_error=max(located.errors) if located.errors else None,
         worst_nees_raw=max(nees_raw) if nees_raw else None,
+        nees_raw=nees_raw,
         worst_nees=max(located.nees) if located.nees else None,
         worst_z=max(located.zmax) if located.zmax else None,
         efficiency=il.efficiency_ratio(eff_errors, scales) if eff_errors else None,
@@ -1710,7 +1713,7 @@ def evaluate_calibrate(truth, output, stderr, locate_output, locate_error):
     return check
 
 
-def check_one(scenario, seed, ftloc, method, keep=None):
+def check_one(scenario, seed, ftloc, method, keep=None, calibrate_args=()):
     out_dir = keep or tempfile.mkdtemp(prefix=f'indep-motion-{scenario}-{seed}-')
     try:
         log = write_log(out_dir, scenario, seed)
@@ -1721,7 +1724,9 @@ def check_one(scenario, seed, ftloc, method, keep=None):
                 dump(os.path.join(out_dir, 'ftloc.json'), output)
             return evaluate_locate(truth, output, stderr)
         try:
-            output, stderr = run_json([ftloc, 'calibrate', os.path.join(out_dir, 'wrench.csv'), '--format', 'json'])
+            output, stderr = run_json(
+                [ftloc, 'calibrate', os.path.join(out_dir, 'wrench.csv'), '--format', 'json', *calibrate_args]
+            )
         except RunError as e:
             check = il.Check(scenario, seed)
             check.lines.append(f'scenario {scenario}, seed {seed}: {truth["description"]}')
@@ -1772,7 +1777,7 @@ def cmd_check(args):
     passed = True
     for seed in seeds:
         try:
-            check = check_one(args.scenario, seed, args.ftloc, args.method, args.keep)
+            check = check_one(args.scenario, seed, args.ftloc, args.method, args.keep, shlex.split(args.calibrate_args or ''))
         except RunError as e:
             print(f'FAIL: ftloc run (seed {seed}): {e}')
             return 1
@@ -1830,14 +1835,23 @@ def cmd_table(args):
     def total(checks, key):
         return sum(c.stats.get(key, 0) or 0 for c in checks)
 
+    def pooled_nees(checks):
+        """The raw NEES mean over every located contact of the seeds, with the 99.8 % band of an honest
+        Gaussian estimate (chi-square(3n)/n)."""
+        nees = [x for c in checks for x in c.stats.get('nees_raw') or []]
+        if not nees:
+            return '-'
+        lo, hi = chi2_band(len(nees))
+        return f'{statistics.fmean(nees):.2f} ({len(nees)}; [{lo:.2f}, {hi:.2f}])'
+
     loc = [s for s in scenarios if s in LOCATE_SCENARIOS]
     if loc:
         print()
         print(
             '| scenario | pass | found once | merged | events in free motion | spurious | located ok (1.5x) | max err mm '
-            '| worst NEES | worst NEES/1.5² | worst max z/1.5 | efficiency | sd/bound | failing (seeds) |'
+            '| worst NEES | worst NEES/1.5² | worst max z/1.5 | NEES mean | efficiency | sd/bound | failing (seeds) |'
         )
-        print('|---|---|---|---|---|---|---|---|---|---|---|---|---|---|')
+        print('|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|')
         for s in loc:
             cs = results[s]
             print(
@@ -1855,6 +1869,7 @@ def cmd_table(args):
                         il.fmt_num(worst(cs, 'worst_nees_raw'), 1),
                         il.fmt_num(worst(cs, 'worst_nees'), 1),
                         il.fmt_num(worst(cs, 'worst_z'), 2),
+                        pooled_nees(cs),
                         '/'.join(il.fmt_num(c.stats.get('efficiency'), 2) for c in cs),
                         '/'.join(il.fmt_num(c.stats.get('sd_ratio'), 2) for c in cs),
                         failing(cs),
@@ -1919,6 +1934,11 @@ def main(argv=None):
     chk.add_argument('--method', help="passed to ftloc locate --method (default: ftloc's default)")
     chk.add_argument('--keep', metavar='DIR', help='generate into DIR and keep it (with ftloc\'s JSON)')
     chk.add_argument('--only', metavar='NAMES', help='comma-separated criterion names: the exit status depends on these alone')
+    chk.add_argument(
+        '--calibrate-args',
+        metavar='ARGS',
+        help="more arguments for ftloc calibrate, e.g. '--motion-window-secs 0.03' (studies; the criteria are the same)",
+    )
     chk.set_defaults(run=cmd_check)
     tab = sub.add_parser('table', help='every scenario for a few seeds: Markdown summary tables')
     tab.add_argument('--ftloc', required=True)
