@@ -111,31 +111,8 @@ fn moving_contacts_pose_seeds_6_and_10() {
 /// centre of mass within 0.5 mm, inertia and biases within 4 reported sd,
 /// and no event when the log is located with the true payload.
 #[test]
-#[ignore = "measured failure (wt/indepmotion at 2026-12-16): seed 1: inertia within 4 sd fails, Ixx +5.68e-5 kg*m^2 \
-            (+1.43 %, 8.21 sd) and Iyy +6.95e-5 (+1.95 %, 9.70 sd); seed 2 passes (worst 3.70 sd); over seeds 1-6 four \
-            fail (worst 9.70, 5.22, 8.37, 6.01 sd). The 50 ms centred derivative of the gyro attenuates the angular \
-            acceleration (the regression sees a smoothed al against an unsmoothed torque): the oracle fed the same \
-            51-sample derivative of the noise-free gyro is off +1.26/+1.96/+0.50 %, ftloc +1.43/+1.95/+0.47 %. With \
-            --motion-window-secs 0.03 seeds 1-6 pass"]
 fn free_motion() {
     check("free-motion", &[1, 2]);
-}
-
-/// What free motion gets right today: mass, centre of mass, biases, and no
-/// event with the true payload.
-#[test]
-fn free_motion_mass_com_biases() {
-    check_only(
-        "free-motion",
-        &[1, 2],
-        &[
-            "calibrate",
-            "mass within 0.5 %",
-            "centre of mass within 0.5 mm",
-            "biases within 4 sd",
-            "no events (locate)",
-        ],
-    );
 }
 
 /// The free motion with the pose columns only.

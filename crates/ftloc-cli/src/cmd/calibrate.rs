@@ -37,9 +37,10 @@ pub struct CalibrateArgs {
     /// static-poses or free-motion.
     #[arg(long, value_name = "KIND", default_value = "auto")]
     pub from: String,
-    /// Free motion: length (s) of the window that differentiates the gyro or the pose.
-    #[arg(long, value_name = "SECS", default_value = "0.05", allow_hyphen_values = true)]
-    pub motion_window_secs: String,
+    /// Free motion: with an IMU the length (s) of the blocks the log is averaged over (default 0.1),
+    /// with a pose only the window that differentiates it (default 0.05).
+    #[arg(long, value_name = "SECS", allow_hyphen_values = true)]
+    pub motion_window_secs: Option<String>,
     /// Output: json (the payload JSON, default) or table (a report for people).
     #[arg(long, value_name = "FORMAT", default_value = "json")]
     pub format: String,
@@ -127,18 +128,18 @@ pub fn run(args: CalibrateArgs) -> anyhow::Result<()> {
         "free-motion" | "motion" => Some(true),
         other => anyhow::bail!("--from {other:?} is unknown; use --from auto, static-poses or free-motion"),
     };
-    let window_secs = parse_positive(
-        &args.motion_window_secs,
-        "--motion-window-secs",
-        "a duration in seconds",
-    )?;
+    let window_secs = args
+        .motion_window_secs
+        .as_deref()
+        .map(|w| parse_positive(w, "--motion-window-secs", "a duration in seconds"))
+        .transpose()?;
     let mut source = input::open(&args.file, &args.input)?;
     let name = source.name();
     let motion = source.motion();
     let has_motion = motion.imu || motion.pose;
     match free_motion {
         Some(true) if !has_motion => anyhow::bail!(
-            "{name}: --from free-motion needs motion data, and the log has no IMU columns (ax,ay,az with              wx,wy,wz) nor a pose (px,py,pz with qw,qx,qy,qz); add them, or calibrate from static poses"
+            "{name}: --from free-motion needs motion data, and the log has no IMU columns (ax,ay,az with wx,wy,wz) nor a pose (px,py,pz with qw,qx,qy,qz); add them, or calibrate from static poses"
         ),
         Some(true) => return super::calibrate_motion::run(source, gravity_world, window_secs, table),
         None if has_motion => return super::calibrate_motion::run(source, gravity_world, window_secs, table),

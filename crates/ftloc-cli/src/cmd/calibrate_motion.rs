@@ -6,20 +6,25 @@
 //!
 //! One pass: the first [`NOISE_SAMPLES`] samples are held back to estimate
 //! the sensor noise from first differences (a smooth motion changes the
-//! wrench by far less than the noise from one sample to the next), then
-//! every sample goes through the kinematics tracker (centred
-//! differentiator: velocities and accelerations half a window late, no
-//! phase lag) into the normal equations. With an IMU the accelerometer's
-//! noise, estimated the same way, corrects the normal equations for the
-//! noise in the regressor (errors in variables). Memory is flat in the
+//! wrench by far less than the noise from one sample to the next). With an
+//! IMU every sample then goes into block means ([`BlockMeans`]: the wrench
+//! and the regressor averaged over non-overlapping blocks of
+//! `--motion-window-secs`, the mean angular acceleration exactly the
+//! gyro's change over the block, so no differentiator's smoothing biases
+//! the inertia), with the accelerometer's and the gyro's noise, from their
+//! second differences, correcting the normal equations for the noise in the
+//! regressor (errors in variables). With a pose only, every sample goes
+//! through the kinematics tracker (centred differentiator: velocities and
+//! accelerations half a window late, no phase lag). Memory is flat in the
 //! log's length. What the motion does not excite comes back `null` with the
 //! reason, never as a number.
 
 use anyhow::Context as _;
-use ftloc_core::motion::{KinematicsTracker, MotionConfig};
+use ftloc_core::motion::{KinematicsTracker, MotionConfig, MotionSource};
 use ftloc_core::noise_estimate::estimate_noise_from_differences;
+use ftloc_core::payload::block_means::{BlockMeans, noise_sd_from_second_differences};
 use ftloc_core::payload::dynamic::DynamicCalibration;
-use ftloc_core::{Sample, Wrench};
+use ftloc_core::{ImuReading, Sample};
 use ftloc_io::payload_json::MotionCalibrationJson;
 use nalgebra::Vector3;
 
@@ -28,9 +33,25 @@ use super::locate::input::Input;
 /// Samples held back for the noise estimate (2 s at 1 kHz).
 pub const NOISE_SAMPLES: usize = 2048;
 
+/// Default block length (s) with an IMU. The block means are exact for
+/// any length; their angular acceleration's noise falls as `1/T`, and the
+/// motion's information above about `1/T` is averaged out: on
+/// `scripts/indep_motion.py`'s free motion (0.5-1.6 s moves) the inertia's
+/// sd is 2.3e-5 kg·m² with 0.05 s blocks and 1.7e-5 with 0.1 s.
+const DEFAULT_BLOCK_SECS: f64 = 0.1;
+
+/// A gap between readings longer than this fraction of the block drops the
+/// block ([`BlockMeans`]).
+const MAX_GAP_OF_BLOCK: f64 = 0.25;
+
 /// Identifies the payload from the free motion in `source` and prints it
 /// (`table`: a report for people; otherwise the JSON).
-pub fn run(mut source: Input, gravity_world: Vector3<f64>, window_secs: f64, table: bool) -> anyhow::Result<()> {
+pub fn run(
+    mut source: Input,
+    gravity_world: Vector3<f64>,
+    window_secs: Option<f64>,
+    table: bool,
+) -> anyhow::Result<()> {
     let name = source.name();
     let motion = source.motion();
     let mut head: Vec<Sample> = Vec::with_capacity(NOISE_SAMPLES);
@@ -49,19 +70,87 @@ pub fn run(mut source: Input, gravity_world: Vector3<f64>, window_secs: f64, tab
         )
     })?;
     let mut fit = DynamicCalibration::new(&noise, gravity_world).context("the noise estimate")?;
-    // The accelerometer's own noise, from its first differences as for the
-    // wrench, for the errors-in-variables correction of the mass and centre
-    // of mass (DynamicCalibration::set_gravito_inertial_noise).
-    let imu: Vec<Wrench> = head
-        .iter()
-        .filter_map(|s| s.imu)
-        .map(|r| Wrench::new(r.specific_force_in_sensor, r.angular_velocity_in_sensor))
-        .collect();
-    if imu.len() == head.len()
-        && let Ok(imu_noise) = estimate_noise_from_differences(&imu)
-    {
-        fit.set_gravito_inertial_noise(imu_noise.force_std_n());
+    let imu_head: Vec<ImuReading> = head.iter().filter_map(|s| s.imu).collect();
+    let used = if imu_head.len() == head.len() {
+        let block_secs = window_secs.unwrap_or(DEFAULT_BLOCK_SECS);
+        fit_from_imu(&mut source, &name, head, &imu_head, block_secs, &mut fit)?;
+        MotionSource::Imu.as_str()
+    } else {
+        let window_secs = window_secs.unwrap_or(MotionConfig::default().window_secs);
+        fit_from_tracker(
+            &mut source,
+            &name,
+            motion.name(),
+            head,
+            gravity_world,
+            window_secs,
+            &mut fit,
+        )?
+    };
+    super::locate::input::print_warnings(&source.warnings());
+    let result = fit.finish().map_err(|e| {
+        anyhow::anyhow!(
+            "{name}: cannot identify the payload from {} samples of motion ({used}): {e}",
+            fit.samples()
+        )
+    })?;
+    let json = MotionCalibrationJson::new(&result, used);
+    super::calibrate::print_result(&json, table.then(|| report(&name, &json)))
+}
+
+/// The IMU path: block means of `window_secs` ([`BlockMeans`]: no
+/// differentiator, the angular acceleration's mean exact), the
+/// accelerometer's and the gyro's noise from the head's second differences
+/// for the errors-in-variables corrections.
+fn fit_from_imu(
+    source: &mut Input,
+    name: &str,
+    head: Vec<Sample>,
+    imu_head: &[ImuReading],
+    window_secs: f64,
+    fit: &mut DynamicCalibration,
+) -> anyhow::Result<()> {
+    let accel: Vec<Vector3<f64>> = imu_head.iter().map(|r| r.specific_force_in_sensor).collect();
+    let gyro: Vec<Vector3<f64>> = imu_head.iter().map(|r| r.angular_velocity_in_sensor).collect();
+    if let Some(sd) = noise_sd_from_second_differences(&accel) {
+        fit.set_gravito_inertial_noise(sd);
     }
+    let gyro_sd = noise_sd_from_second_differences(&gyro).unwrap_or_else(Vector3::zeros);
+    let mut blocks = BlockMeans::new(window_secs, MAX_GAP_OF_BLOCK * window_secs, gyro_sd);
+    let mut feed = |sample: &Sample, fit: &mut DynamicCalibration| -> anyhow::Result<()> {
+        let imu = sample.imu.with_context(|| {
+            format!(
+                "{name}: the sample at t = {} s has no IMU reading; every sample of a free-motion calibration needs \
+                 the ax..az, wx..wz columns the first one has",
+                sample.time_secs
+            )
+        })?;
+        if let Some(block) = blocks.push(sample.time_secs, &sample.wrench, &imu) {
+            block.push_into(fit);
+        }
+        Ok(())
+    };
+    for sample in &head {
+        feed(sample, fit)?;
+    }
+    drop(head);
+    for sample in source.by_ref() {
+        feed(&sample?, fit)?;
+    }
+    Ok(())
+}
+
+/// The pose path: the kinematics tracker's centred differentiator over
+/// `window_secs`, one row per reading. Returns the motion source used.
+fn fit_from_tracker(
+    source: &mut Input,
+    name: &str,
+    motion_name: Option<&'static str>,
+    head: Vec<Sample>,
+    gravity_world: Vector3<f64>,
+    window_secs: f64,
+    fit: &mut DynamicCalibration,
+) -> anyhow::Result<&'static str> {
     let mut tracker = KinematicsTracker::new(MotionConfig {
         window_secs,
         causal: false,
@@ -74,7 +163,7 @@ pub fn run(mut source: Input, gravity_world: Vector3<f64>, window_secs: f64, tab
                 "{name}: the sample at t = {} s has no motion data ({}); every sample of a free-motion calibration \
                  needs the IMU or pose columns the first one has",
                 sample.time_secs,
-                motion.name().unwrap_or("none")
+                motion_name.unwrap_or("none")
             )
         })?;
         while let Some((s, k)) = tracker.pop() {
@@ -83,25 +172,16 @@ pub fn run(mut source: Input, gravity_world: Vector3<f64>, window_secs: f64, tab
         Ok(())
     };
     for sample in &head {
-        feed(sample, &mut fit)?;
+        feed(sample, fit)?;
     }
     drop(head);
     for sample in source.by_ref() {
-        feed(&sample?, &mut fit)?;
+        feed(&sample?, fit)?;
     }
     while let Some((s, k)) = tracker.flush_next() {
         fit.push(&s.wrench, &k);
     }
-    super::locate::input::print_warnings(&source.warnings());
-    let used = tracker.source().map_or("none", |s| s.as_str());
-    let result = fit.finish().map_err(|e| {
-        anyhow::anyhow!(
-            "{name}: cannot identify the payload from {} samples of motion ({used}): {e}",
-            fit.samples()
-        )
-    })?;
-    let json = MotionCalibrationJson::new(&result, used);
-    super::calibrate::print_result(&json, table.then(|| report(&name, &json)))
+    Ok(tracker.source().map_or("none", |s| s.as_str()))
 }
 
 /// The report of `--format table`.

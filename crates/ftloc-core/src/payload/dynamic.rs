@@ -47,7 +47,7 @@ use crate::noise::NoiseModel;
 use crate::wrench::{Wrench, skew};
 
 /// Number of unknowns.
-const P: usize = 16;
+pub const P: usize = 16;
 
 /// Eigenvalues of the unit-diagonal normal matrix below this fraction of
 /// the largest are directions the motion does not excite.
@@ -141,11 +141,12 @@ pub struct DynamicFit {
     /// Condition number of the unit-diagonal normal matrix of the identified
     /// parameters.
     pub condition_number: f64,
-    /// RMS force residual per axis (N).
+    /// RMS force residual per axis (N) of the rows (a reading's, or of a
+    /// block mean's with [`DynamicCalibration::push_mean`]).
     pub residual_rms_force_n: f64,
-    /// RMS torque residual per axis (N·m).
+    /// RMS torque residual per axis (N·m) of the rows.
     pub residual_rms_torque_nm: f64,
-    /// Samples used.
+    /// Readings used.
     pub samples: usize,
     /// The motion's excitation.
     pub excitation: Excitation,
@@ -158,7 +159,10 @@ pub struct DynamicCalibration {
     normal: SMatrix<f64, P, P>,
     rhs: SVector<f64, P>,
     yy: f64,
+    /// Readings represented.
     samples: usize,
+    /// Rows accumulated (a reading, or a filtered mean of many).
+    rows: usize,
     /// Unweighted sums of the force rows and of the torque rows (for the
     /// residuals in units).
     unweighted: [(SMatrix<f64, P, P>, SVector<f64, P>, f64); 2],
@@ -172,6 +176,9 @@ pub struct DynamicCalibration {
     /// Standard deviation per axis of the noise in `γ` (m/s²), for the
     /// errors-in-variables correction (zero: none).
     gamma_noise_sd: Vector3<f64>,
+    /// The expected normal-matrix term of the noise in the rows' angular
+    /// accelerations ([`Self::push_mean`]).
+    alpha_noise_normal: SMatrix<f64, P, P>,
 }
 
 impl DynamicCalibration {
@@ -190,6 +197,7 @@ impl DynamicCalibration {
             rhs: SVector::zeros(),
             yy: 0.0,
             samples: 0,
+            rows: 0,
             unweighted: [(SMatrix::zeros(), SVector::zeros(), 0.0); 2],
             gamma_sum: Vector3::zeros(),
             gamma_sq: 0.0,
@@ -199,6 +207,7 @@ impl DynamicCalibration {
             direction_outer: Matrix3::zeros(),
             gravity_world,
             gamma_noise_sd: Vector3::zeros(),
+            alpha_noise_normal: SMatrix::zeros(),
         })
     }
 
@@ -236,7 +245,8 @@ impl DynamicCalibration {
             let g = Self::regressor(&unit) - base;
             correction += g.transpose() * self.weight * g * (sd * sd);
         }
-        correction * self.samples as f64
+        // Per row: a mean of n readings has γ noise σ²/n and weight n W.
+        correction * self.rows as f64 + self.alpha_noise_normal
     }
 
     /// The 6×16 regressor of the module docs.
@@ -268,19 +278,67 @@ impl DynamicCalibration {
     /// Adds one sample: the raw reading (no contact) and its kinematics.
     pub fn push(&mut self, wrench: &Wrench, k: &Kinematics) {
         let y = wrench.to_vector();
+        if !(y.iter().all(|x| x.is_finite()) && kinematics_finite(k)) {
+            return;
+        }
+        self.accumulate(&y, &Self::regressor(k), 1.0, k);
+        self.samples += 1;
+    }
+
+    /// Adds one row that stands for `samples` readings: the time average
+    /// `y` of their wrench and `a` of their regressor under one weighting
+    /// (the same linear filter on both sides of `w = A θ + n`, so the model
+    /// holds for the row exactly), with `information = (Σ wⱼ)² / Σ wⱼ²` for
+    /// the filter's weights (the row's noise covariance is `Σ / information`
+    /// for white noise `Σ`). `alpha_noise_var` is the variance per axis of
+    /// the noise in the row's angular acceleration (rad²/s⁴), corrected for
+    /// as the accelerometer's is ([`Self::set_gravito_inertial_noise`]);
+    /// `k` is the row's mean kinematics, for the excitation figures only.
+    /// [`super::block_means`] builds such rows from an IMU.
+    pub fn push_mean(
+        &mut self,
+        y: &SVector<f64, 6>,
+        a: &SMatrix<f64, 6, P>,
+        information: f64,
+        alpha_noise_var: &Vector3<f64>,
+        k: &Kinematics,
+        samples: usize,
+    ) {
         if !(y.iter().all(|x| x.is_finite())
-            && k.gravito_inertial_in_sensor.iter().all(|x| x.is_finite())
-            && k.angular_velocity_in_sensor.iter().all(|x| x.is_finite())
-            && k.angular_acceleration_in_sensor.iter().all(|x| x.is_finite()))
+            && a.iter().all(|x| x.is_finite())
+            && information.is_finite()
+            && information > 0.0
+            && kinematics_finite(k))
         {
             return;
         }
-        let a = Self::regressor(k);
-        let aw = a.transpose() * self.weight;
+        self.accumulate(y, a, information, k);
+        // The angular acceleration enters the regressor linearly with the
+        // constant `∂A/∂αₐ`; its noise adds `information σₐ² GₐᵀWGₐ` to the
+        // expected normal matrix.
+        let zero = Kinematics::at_rest(Vector3::zeros());
+        let base = Self::regressor(&zero);
+        for axis in 0..3 {
+            let var = alpha_noise_var[axis];
+            if !(var.is_finite() && var > 0.0) {
+                continue;
+            }
+            let mut unit = zero;
+            unit.angular_acceleration_in_sensor[axis] = 1.0;
+            let g = Self::regressor(&unit) - base;
+            self.alpha_noise_normal += g.transpose() * self.weight * g * (var * information);
+        }
+        self.samples += samples;
+    }
+
+    /// One row `y = a θ` with weight `information Σ⁻¹` into the sums.
+    fn accumulate(&mut self, y: &SVector<f64, 6>, a: &SMatrix<f64, 6, P>, information: f64, k: &Kinematics) {
+        let weight = self.weight * information;
+        let aw = a.transpose() * weight;
         self.normal += aw * a;
         self.rhs += aw * y;
-        self.yy += y.dot(&(self.weight * y));
-        self.samples += 1;
+        self.yy += y.dot(&(weight * y));
+        self.rows += 1;
         for (kind, sums) in self.unweighted.iter_mut().enumerate() {
             let rows = a.fixed_rows::<3>(3 * kind);
             let yk = y.fixed_rows::<3>(3 * kind);
@@ -307,7 +365,7 @@ impl DynamicCalibration {
 
     /// The excitation of the samples so far.
     pub fn excitation(&self) -> Excitation {
-        let n = self.samples.max(1) as f64;
+        let n = self.rows.max(1) as f64;
         let mean = self.gamma_sum / n;
         let var = (self.gamma_sq / n - mean.norm_squared()).max(0.0);
         let u_mean = self.direction_sum / n;
@@ -339,6 +397,14 @@ impl DynamicCalibration {
             return Err(CoreError::TooFewSamples {
                 needed: MIN_SAMPLES,
                 got: self.samples,
+            });
+        }
+        if 6 * self.rows <= P {
+            return Err(CoreError::Degenerate {
+                reason: format!(
+                    "{} rows of {} readings are too few for {P} unknowns: record a longer motion",
+                    self.rows, self.samples
+                ),
             });
         }
         let excitation = self.excitation();
@@ -395,7 +461,7 @@ impl DynamicCalibration {
         // The residuals at θ as they are (the γ noise is part of their
         // scatter, so it counts in s²).
         let rss = (self.yy - 2.0 * theta.dot(&self.rhs) + theta.dot(&(self.normal * theta))).max(0.0);
-        let dof = (6 * self.samples).saturating_sub(k).max(1) as f64;
+        let dof = (6 * self.rows).saturating_sub(k).max(1) as f64;
         let s2 = (rss / dof).max(f64::MIN_POSITIVE);
         let mut cov = SMatrix::<f64, P, P>::zeros();
         for (i, &p) in keep.iter().enumerate() {
@@ -532,7 +598,7 @@ impl DynamicCalibration {
             gravity_world: self.gravity_world,
             inertia_kgm2: inertia,
         };
-        let n = self.samples as f64;
+        let n = self.rows.max(1) as f64;
         let _ = rss;
         Ok(DynamicFit {
             payload,
@@ -561,6 +627,13 @@ impl DynamicCalibration {
 
 /// The inertia about the centre of mass, `I_c = I_o - m (|c|² I - c cᵀ)`,
 /// from the parameters `θ`.
+/// Whether every component of `k` is finite.
+fn kinematics_finite(k: &Kinematics) -> bool {
+    k.gravito_inertial_in_sensor.iter().all(|x| x.is_finite())
+        && k.angular_velocity_in_sensor.iter().all(|x| x.is_finite())
+        && k.angular_acceleration_in_sensor.iter().all(|x| x.is_finite())
+}
+
 fn centre_inertia(x: &SVector<f64, P>) -> Matrix3<f64> {
     let io = Matrix3::new(x[4], x[5], x[6], x[5], x[7], x[8], x[6], x[8], x[9]);
     let m = x[0];

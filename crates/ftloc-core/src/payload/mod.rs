@@ -44,6 +44,7 @@
 //! * W. Khalil, E. Dombre, *Modeling, Identification and Control of Robots*,
 //!   Hermes Penton, 2002, ch. 12 (payload identification).
 
+pub mod block_means;
 pub mod dynamic;
 pub mod static_poses;
 

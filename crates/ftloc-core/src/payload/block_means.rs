@@ -1,0 +1,435 @@
+//! Block means of a free motion measured by an IMU: the rows of the payload
+//! fit ([`super::dynamic`]) with no differentiator in them.
+//!
+//! # Why
+//! The fit needs the angular acceleration `α`; an IMU gives `ω`. A
+//! differentiator (the centred Savitzky-Golay filter of [`crate::motion`])
+//! smooths: its `α̂` is `α` seen through a low-pass, while the torque it is
+//! regressed against is not, so the inertia comes out too large by the
+//! filter's attenuation of the motion's band (about `(M Δt)² ⟨α̈, α⟩ /
+//! (10 ⟨α, α⟩)` for a half window `M Δt`: over 1 % for 0.5 s minimum-jerk
+//! turns with a 50 ms window, measured by `scripts/indep_motion.py`).
+//!
+//! # Method
+//! Filter both sides of `w = A(γ, ω, α) θ + n` alike, with a filter whose
+//! effect on `α` is known exactly: the time average over a block
+//! `[t₀, t₁]` of `block_secs`. `A` is linear in `α`,
+//! `A(γ, ω, α) = A(γ, ω, 0) + Aα(α)`, and the mean of `α` over the block is
+//! `(ω(t₁) − ω(t₀)) / (t₁ − t₀)` exactly, so
+//!
+//! ```text
+//! mean(w) = [ mean(A(γ, ω, 0)) + Aα((ω₁ − ω₀) / (t₁ − t₀)) ] θ + mean(n)
+//! ```
+//!
+//! holds for the block with no approximation but the trapezoidal rule of
+//! the means (error `O(Δt² ẍ)`, 10⁻⁶ of the signal at 1 kHz). The products
+//! in `A(γ, ω, 0)` (`[ω]×[ω]×`, `[ω]× L(ω)`) are formed per reading before
+//! averaging. Blocks do not overlap, so their noise is independent: a
+//! block's mean has the noise covariance `Σ / n_eff`, `n_eff = (Σ wⱼ)² /
+//! Σ wⱼ²` for its trapezoidal weights `wⱼ`, and its `α` the noise
+//! `2 σ_g² / (t₁ − t₀)²` from the gyro's white noise `σ_g` at the two ends,
+//! which [`DynamicCalibration::push_mean`] corrects for (errors in
+//! variables, as for the accelerometer). The gyro noise's second-order
+//! effect on the products (`σ_g²` against `|ω|²`, 10⁻⁶) is not corrected.
+//! A gap longer than `max_gap_secs` ends the block without a row; a last
+//! block shorter than `block_secs` gives none.
+//!
+//! # References
+//! * M. Gautier, "Dynamic identification of robots with power model",
+//!   ICRA 1997 (the same filter on the measurements and the regressor).
+//! * W. A. Fuller, *Measurement Error Models*, Wiley 1987, ch. 2 (the
+//!   corrected normal equations).
+
+use nalgebra::{SMatrix, SVector, Vector3};
+
+use super::dynamic::{DynamicCalibration, P};
+use crate::motion::Kinematics;
+use crate::sample::ImuReading;
+use crate::wrench::Wrench;
+
+/// One row of the fit: the means over a block.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockMean {
+    /// Mean wrench reading `(f, τ)` (N, N·m).
+    pub wrench: SVector<f64, 6>,
+    /// Mean regressor, with the exact mean angular acceleration.
+    pub regressor: SMatrix<f64, 6, P>,
+    /// `(Σ wⱼ)² / Σ wⱼ²`: the block's noise is the reading's over this.
+    pub information: f64,
+    /// Variance per axis of the noise in the mean angular acceleration
+    /// (rad²/s⁴).
+    pub alpha_noise_var: Vector3<f64>,
+    /// Mean kinematics (for the excitation figures).
+    pub kinematics: Kinematics,
+    /// Readings in the block.
+    pub samples: usize,
+}
+
+impl BlockMean {
+    /// Adds this row to `fit` ([`DynamicCalibration::push_mean`]).
+    pub fn push_into(&self, fit: &mut DynamicCalibration) {
+        fit.push_mean(
+            &self.wrench,
+            &self.regressor,
+            self.information,
+            &self.alpha_noise_var,
+            &self.kinematics,
+            self.samples,
+        );
+    }
+}
+
+/// The reading of a block so far: the last one waits for its right-hand
+/// half interval.
+#[derive(Debug, Clone)]
+struct Last {
+    time_secs: f64,
+    wrench: SVector<f64, 6>,
+    regressor: SMatrix<f64, 6, P>,
+    gamma: Vector3<f64>,
+    omega: Vector3<f64>,
+    /// Trapezoidal weight gathered so far (its left half interval).
+    weight: f64,
+}
+
+/// Running sums of a block.
+#[derive(Debug, Clone)]
+struct Sums {
+    first_time_secs: f64,
+    first_omega: Vector3<f64>,
+    wrench: SVector<f64, 6>,
+    regressor: SMatrix<f64, 6, P>,
+    gamma: Vector3<f64>,
+    omega: Vector3<f64>,
+    weight: f64,
+    weight_sq: f64,
+    samples: usize,
+}
+
+impl Sums {
+    fn add(&mut self, r: &Last) {
+        let w = r.weight;
+        self.wrench += r.wrench * w;
+        self.regressor += r.regressor * w;
+        self.gamma += r.gamma * w;
+        self.omega += r.omega * w;
+        self.weight += w;
+        self.weight_sq += w * w;
+        self.samples += 1;
+    }
+}
+
+/// Cuts a stream of readings with IMU data into block means (module docs);
+/// O(1) per reading, no allocation.
+#[derive(Debug, Clone)]
+pub struct BlockMeans {
+    block_secs: f64,
+    max_gap_secs: f64,
+    gyro_noise_var: Vector3<f64>,
+    /// `A(0, 0, 0)`: the regressor's constant (bias) columns.
+    base: SMatrix<f64, 6, P>,
+    sums: Option<Sums>,
+    last: Option<Last>,
+}
+
+impl BlockMeans {
+    /// Blocks of `block_secs`; a gap over `max_gap_secs` between readings
+    /// drops the block it falls in; `gyro_noise_sd` the gyro's white noise
+    /// per axis (rad/s; zero: no correction).
+    pub fn new(block_secs: f64, max_gap_secs: f64, gyro_noise_sd: Vector3<f64>) -> Self {
+        Self {
+            block_secs,
+            max_gap_secs,
+            gyro_noise_var: gyro_noise_sd.map(|s| if s.is_finite() { s * s } else { 0.0 }),
+            base: DynamicCalibration::regressor(&Kinematics::at_rest(Vector3::zeros())),
+            sums: None,
+            last: None,
+        }
+    }
+
+    /// Adds a reading; returns the block it completes, if any. A reading
+    /// with a non-finite value is skipped; one that does not come after the
+    /// previous by more than 0 and at most `max_gap_secs` starts a new block.
+    pub fn push(&mut self, time_secs: f64, wrench: &Wrench, imu: &ImuReading) -> Option<BlockMean> {
+        let y = wrench.to_vector();
+        let gamma = -imu.specific_force_in_sensor;
+        let omega = imu.angular_velocity_in_sensor;
+        if !(time_secs.is_finite()
+            && y.iter().all(|x| x.is_finite())
+            && gamma.iter().all(|x| x.is_finite())
+            && omega.iter().all(|x| x.is_finite()))
+        {
+            return None;
+        }
+        let k = Kinematics {
+            gravito_inertial_in_sensor: gamma,
+            angular_velocity_in_sensor: omega,
+            angular_acceleration_in_sensor: Vector3::zeros(),
+        };
+        let mut reading = Last {
+            time_secs,
+            wrench: y,
+            regressor: DynamicCalibration::regressor(&k),
+            gamma,
+            omega,
+            weight: 0.0,
+        };
+        let Some(mut last) = self.last.take() else {
+            self.start(reading);
+            return None;
+        };
+        let dt = time_secs - last.time_secs;
+        if !(dt > 0.0 && dt <= self.max_gap_secs) {
+            self.start(reading);
+            return None;
+        }
+        last.weight += dt / 2.0;
+        reading.weight = dt / 2.0;
+        let sums = self.sums.as_mut().expect("a block is open while a reading waits");
+        sums.add(&last);
+        // (A relative 1e-9 short of the length still closes: times like
+        // `i · 1e-3` are not exact.)
+        if time_secs - sums.first_time_secs < self.block_secs * (1.0 - 1e-9) {
+            self.last = Some(reading);
+            return None;
+        }
+        sums.add(&reading);
+        let sums = self.sums.take().expect("open");
+        Some(self.close(&sums, time_secs, &omega))
+    }
+
+    fn start(&mut self, reading: Last) {
+        self.sums = Some(Sums {
+            first_time_secs: reading.time_secs,
+            first_omega: reading.omega,
+            wrench: SVector::zeros(),
+            regressor: SMatrix::zeros(),
+            gamma: Vector3::zeros(),
+            omega: Vector3::zeros(),
+            weight: 0.0,
+            weight_sq: 0.0,
+            samples: 0,
+        });
+        self.last = Some(reading);
+    }
+
+    fn close(&self, s: &Sums, end_time_secs: f64, end_omega: &Vector3<f64>) -> BlockMean {
+        let span = end_time_secs - s.first_time_secs;
+        let alpha = (end_omega - s.first_omega) / span;
+        let with_alpha = DynamicCalibration::regressor(&Kinematics {
+            gravito_inertial_in_sensor: Vector3::zeros(),
+            angular_velocity_in_sensor: Vector3::zeros(),
+            angular_acceleration_in_sensor: alpha,
+        });
+        BlockMean {
+            wrench: s.wrench / s.weight,
+            regressor: s.regressor / s.weight + (with_alpha - self.base),
+            information: s.weight * s.weight / s.weight_sq,
+            alpha_noise_var: self.gyro_noise_var * (2.0 / (span * span)),
+            kinematics: Kinematics {
+                gravito_inertial_in_sensor: s.gamma / s.weight,
+                angular_velocity_in_sensor: s.omega / s.weight,
+                angular_acceleration_in_sensor: alpha,
+            },
+            samples: s.samples,
+        }
+    }
+}
+
+/// White-noise standard deviation per axis from second differences,
+/// `σ̂ = 1.4826 · MAD(Δ²x) / √6`: a smooth motion's second difference
+/// (`ẍ Δt²`) is far below the noise's, where first differences still carry
+/// `ẋ Δt` (a turning gyro changes by more than its noise from one reading
+/// to the next). `None` for fewer than 8 values.
+pub fn noise_sd_from_second_differences(values: &[Vector3<f64>]) -> Option<Vector3<f64>> {
+    if values.len() < 8 {
+        return None;
+    }
+    let mut sd = Vector3::zeros();
+    let mut d: Vec<f64> = Vec::with_capacity(values.len() - 2);
+    for axis in 0..3 {
+        d.clear();
+        d.extend(values.windows(3).map(|w| w[2][axis] - 2.0 * w[1][axis] + w[0][axis]));
+        if d.iter().any(|x| !x.is_finite()) {
+            return None;
+        }
+        let median = median_in_place(&mut d);
+        for x in d.iter_mut() {
+            *x = (*x - median).abs();
+        }
+        sd[axis] = 1.4826 * median_in_place(&mut d) / 6f64.sqrt();
+    }
+    Some(sd)
+}
+
+/// The median of finite values (reorders them).
+fn median_in_place(v: &mut [f64]) -> f64 {
+    let mid = v.len() / 2;
+    let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
+    *m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::payload::Payload;
+    use nalgebra::{Matrix3, UnitQuaternion};
+
+    /// A tool turning about all three axes at three frequencies near
+    /// `f_hz`: the reading is the payload model's, exact.
+    fn reading(p: &Payload, t: f64, f_hz: f64) -> (Wrench, ImuReading) {
+        let tau = 2.0 * std::f64::consts::PI;
+        let (f1, f2, f3) = (f_hz, 1.37 * f_hz, 0.71 * f_hz);
+        let (a1, a2, a3) = (2.5, 2.0, 1.5);
+        let omega = Vector3::new(
+            a1 * (tau * f1 * t).sin(),
+            a2 * (tau * f2 * t + 1.0).sin(),
+            a3 * (tau * f3 * t).cos(),
+        );
+        let alpha = Vector3::new(
+            a1 * tau * f1 * (tau * f1 * t).cos(),
+            a2 * tau * f2 * (tau * f2 * t + 1.0).cos(),
+            -a3 * tau * f3 * (tau * f3 * t).sin(),
+        );
+        let (s, c) = (tau * 0.3 * t).sin_cos();
+        let rot = UnitQuaternion::from_scaled_axis(Vector3::new(0.7 * s, 0.4 * c, 0.1 * t));
+        let gamma = rot.inverse_transform_vector(&crate::payload::STANDARD_GRAVITY_WORLD)
+            + Vector3::new(0.3 * c, 0.0, -0.2 * s);
+        let k = Kinematics {
+            gravito_inertial_in_sensor: gamma,
+            angular_velocity_in_sensor: omega,
+            angular_acceleration_in_sensor: alpha,
+        };
+        let w = p.inertial_wrench(&k);
+        (
+            w,
+            ImuReading {
+                specific_force_in_sensor: -gamma,
+                angular_velocity_in_sensor: omega,
+            },
+        )
+    }
+
+    fn tool() -> Payload {
+        Payload {
+            mass_kg: 1.3,
+            com_m: Vector3::new(0.006, -0.004, 0.078),
+            force_bias_n: Vector3::new(0.1, -0.2, 0.3),
+            torque_bias_nm: Vector3::new(0.01, 0.0, -0.02),
+            gravity_world: crate::payload::STANDARD_GRAVITY_WORLD,
+            inertia_kgm2: Some(Matrix3::new(
+                2.0e-3, 1.0e-4, -5.0e-5, 1.0e-4, 1.6e-3, 2.0e-4, -5.0e-5, 2.0e-4, 2.4e-3,
+            )),
+        }
+    }
+
+    /// `θ = (m, m c, I_o (xx, xy, xz, yy, yz, zz), f_b, τ_b)`.
+    fn theta(p: &Payload) -> SVector<f64, P> {
+        let io = p.inertia_about_origin().expect("inertia");
+        let mc = p.com_m * p.mass_kg;
+        let mut t = SVector::<f64, P>::zeros();
+        t[0] = p.mass_kg;
+        t.fixed_rows_mut::<3>(1).copy_from(&mc);
+        for (i, (r, c)) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)].into_iter().enumerate() {
+            t[4 + i] = io[(r, c)];
+        }
+        t.fixed_rows_mut::<3>(10).copy_from(&p.force_bias_n);
+        t.fixed_rows_mut::<3>(13).copy_from(&p.torque_bias_nm);
+        t
+    }
+
+    #[test]
+    fn a_block_mean_satisfies_the_model_exactly() {
+        // Fast turns (2 Hz) and a long block (100 ms): a differentiator
+        // would be off by percent, the block mean by the trapezoidal rule only.
+        let p = tool();
+        let theta = theta(&p);
+        let mut blocks = BlockMeans::new(0.1, 0.01, Vector3::zeros());
+        let mut n = 0;
+        for i in 0..2000 {
+            let t = i as f64 * 1e-3;
+            let (w, imu) = reading(&p, t, 2.0);
+            if let Some(b) = blocks.push(t, &w, &imu) {
+                let predicted = b.regressor * theta;
+                let err = (predicted - b.wrench).abs().max();
+                assert!(err < 2e-5 * b.wrench.abs().max(), "block {n}: error {err:e}");
+                assert_eq!(b.samples, 101);
+                assert!((b.information - 100.0).abs() < 0.6, "{}", b.information);
+                n += 1;
+            }
+        }
+        assert_eq!(n, 2000 / 101);
+    }
+
+    #[test]
+    fn a_gap_drops_its_block_and_starts_another() {
+        let p = tool();
+        let mut blocks = BlockMeans::new(0.05, 0.005, Vector3::zeros());
+        let mut starts = Vec::new();
+        let mut t = 0.0;
+        for i in 0..300 {
+            t += if i == 120 { 0.02 } else { 1e-3 };
+            let (w, imu) = reading(&p, t, 1.0);
+            if let Some(b) = blocks.push(t, &w, &imu) {
+                starts.push(b.samples);
+            }
+        }
+        // 0..119: two full blocks of 51, then 18 readings lost to the gap;
+        // from 120: 180 readings make three blocks of 51.
+        assert_eq!(starts, vec![51, 51, 51, 51, 51]);
+    }
+
+    #[test]
+    fn the_fit_from_block_means_recovers_the_inertia() {
+        let p = tool();
+        let noise = crate::NoiseModel::isotropic(0.05, 0.001).expect("noise");
+        let mut fit = DynamicCalibration::new(&noise, Vector3::new(0.0, 0.0, -9.80665)).expect("fit");
+        let mut blocks = BlockMeans::new(0.05, 0.01, Vector3::zeros());
+        for i in 0..20_000 {
+            let t = i as f64 * 1e-3;
+            let (w, imu) = reading(&p, t, 1.3);
+            if let Some(b) = blocks.push(t, &w, &imu) {
+                b.push_into(&mut fit);
+            }
+        }
+        let r = fit.finish().expect("fit");
+        let got = r
+            .payload
+            .inertia_kgm2
+            .unwrap_or_else(|| panic!("{:?}", r.not_identified));
+        let want = p.inertia_kgm2.expect("set");
+        assert!((got - want).abs().max() < 1e-7, "{got} vs {want}");
+        assert!((r.payload.mass_kg - 1.3).abs() < 1e-6);
+    }
+
+    #[test]
+    fn second_differences_see_the_noise_not_the_motion() {
+        // A ramp-like signal changing by 5 sd per reading plus noise of sd 1.
+        let mut state = 0x1234_5678_u64;
+        let mut gauss = || {
+            let mut u = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let (a, b) = (u().max(1e-300), u());
+            (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+        };
+        let v: Vec<Vector3<f64>> = (0..4000)
+            .map(|i| {
+                let x = i as f64;
+                Vector3::new(
+                    5.0 * x + gauss(),
+                    0.001 * x * x + 2.0 * gauss(),
+                    (x / 300.0).sin() * 400.0 + 0.5 * gauss(),
+                )
+            })
+            .collect();
+        let sd = noise_sd_from_second_differences(&v).expect("enough");
+        for (got, want) in sd.iter().zip([1.0, 2.0, 0.5]) {
+            assert!((got / want - 1.0).abs() < 0.06, "{got} vs {want}");
+        }
+        assert!(noise_sd_from_second_differences(&v[..7]).is_none());
+    }
+}
