@@ -10,7 +10,7 @@ alike.
 
     indep_motion.py gen SCENARIO --seed N --out DIR
     indep_motion.py check SCENARIO (--seed N | --seeds 1,2) --ftloc PATH [--method M] [--keep DIR] [--only NAMES]
-                          [--calibrate-args ARGS]
+                          [--calibrate-args ARGS] [--locate-args ARGS]
     indep_motion.py table --ftloc PATH [--method M] [--seeds 1,2,3] [--scenarios A,B]
     indep_motion.py selftest [SCENARIO...] [--seed N]
     indep_motion.py list
@@ -1713,13 +1713,13 @@ def evaluate_calibrate(truth, output, stderr, locate_output, locate_error):
     return check
 
 
-def check_one(scenario, seed, ftloc, method, keep=None, calibrate_args=()):
+def check_one(scenario, seed, ftloc, method, keep=None, calibrate_args=(), locate_args=()):
     out_dir = keep or tempfile.mkdtemp(prefix=f'indep-motion-{scenario}-{seed}-')
     try:
         log = write_log(out_dir, scenario, seed)
         truth = log.truth
         if scenario in LOCATE_SCENARIOS:
-            output, stderr = run_json(locate_cmd(ftloc, out_dir, method))
+            output, stderr = run_json([*locate_cmd(ftloc, out_dir, method), *locate_args])
             if keep:
                 dump(os.path.join(out_dir, 'ftloc.json'), output)
             return evaluate_locate(truth, output, stderr)
@@ -1736,7 +1736,7 @@ def check_one(scenario, seed, ftloc, method, keep=None, calibrate_args=()):
             return check
         locate_output, locate_error = None, None
         try:
-            locate_output, _ = run_json(locate_cmd(ftloc, out_dir, method))
+            locate_output, _ = run_json([*locate_cmd(ftloc, out_dir, method), *locate_args])
         except RunError as e:
             locate_error = str(e)
         if keep:
@@ -1777,7 +1777,15 @@ def cmd_check(args):
     passed = True
     for seed in seeds:
         try:
-            check = check_one(args.scenario, seed, args.ftloc, args.method, args.keep, shlex.split(args.calibrate_args or ''))
+            check = check_one(
+                args.scenario,
+                seed,
+                args.ftloc,
+                args.method,
+                args.keep,
+                shlex.split(args.calibrate_args or ''),
+                shlex.split(args.locate_args or ''),
+            )
         except RunError as e:
             print(f'FAIL: ftloc run (seed {seed}): {e}')
             return 1
@@ -1938,6 +1946,11 @@ def main(argv=None):
         '--calibrate-args',
         metavar='ARGS',
         help="more arguments for ftloc calibrate, e.g. '--motion-window-secs 0.03' (studies; the criteria are the same)",
+    )
+    chk.add_argument(
+        '--locate-args',
+        metavar='ARGS',
+        help="more arguments for ftloc locate, e.g. '--motion-window-secs 0.02' (studies; the criteria are the same)",
     )
     chk.set_defaults(run=cmd_check)
     tab = sub.add_parser('table', help='every scenario for a few seeds: Markdown summary tables')

@@ -95,14 +95,10 @@ fn moving_contacts_pose() {
     check("moving-contacts-pose", &[1, 2]);
 }
 
-/// The two seeds of 1-10 on which the pose-only log fails.
+/// The two seeds of 1-10 on which the pose-only log failed with the 50 ms
+/// pose window (an event where a move ends, at the jerk step); the 30 ms
+/// default passes seeds 1-10.
 #[test]
-#[ignore = "measured failure (wt/indepmotion at 2026-12-16, robust and lsq alike): no events in free motion: seed 6 \
-            reports an event at 5.593-5.603 s (11 samples, 0.20 N, not observable) where a move ends at 5.5985 s, \
-            seed 10 one at 7.401-7.424 s (23 samples, 0.21 N, not observable) where a move ends at 7.4196 s; every \
-            contact is found and located. A minimum-jerk segment's jerk steps at its ends (60 D/T^3), and the 50 ms \
-            Savitzky-Golay second derivative of the pose turns the step into a short acceleration error; with an IMU \
-            (moving-contacts) no such event on seeds 1-10"]
 fn moving_contacts_pose_seeds_6_and_10() {
     check("moving-contacts-pose", &[6, 10]);
 }
@@ -115,26 +111,32 @@ fn free_motion() {
     check("free-motion", &[1, 2]);
 }
 
-/// The free motion with the pose columns only.
+/// The free motion with the pose columns only: `calibrate` (block means
+/// from the pose's first derivatives) recovers every parameter.
 #[test]
-#[ignore = "measured failure (wt/indepmotion at 2026-12-16): seed 1: inertia Iyy +8.23e-5 kg*m^2 (19.92 sd), force \
-            bias z -4.18e-3 N (4.60 sd), torque bias y (4.06 sd), and locate --payload (the true payload) reports 14 \
-            events; seed 2: inertia 8.52 sd, torque bias y +3.5e-4 N*m (12.37 sd), 10 events. The events (13-25 \
-            samples, 0.18-0.36 N, not observable) lie 2-6 ms from the ends of minimum-jerk segments, where the jerk \
-            steps and the 50 ms second derivative of the pose errs; mass (0.027-0.036 %) and centre of mass \
-            (0.006-0.021 mm) are right"]
-fn free_motion_pose() {
-    check("free-motion-pose", &[1, 2]);
-}
-
-/// What free motion from a pose gets right today: mass and centre of mass.
-#[test]
-fn free_motion_pose_mass_com() {
+fn free_motion_pose_calibrate() {
     check_only(
         "free-motion-pose",
         &[1, 2],
-        &["calibrate", "mass within 0.5 %", "centre of mass within 0.5 mm"],
+        &[
+            "calibrate",
+            "mass within 0.5 %",
+            "centre of mass within 0.5 mm",
+            "inertia within 4 sd",
+            "biases within 4 sd",
+        ],
     );
+}
+
+/// The free motion with the pose columns only, located with the true
+/// payload: no event.
+#[test]
+#[ignore = "measured failure (2026-12-16, 30 ms pose window): seeds 1, 3 and 5 of 1-10 each report one event of \
+            10-15 samples (1.642-1.653 s, 2.135-2.144 s, 4.421-4.435 s) where a minimum-jerk segment ends and the jerk \
+            steps: the pose's second derivative errs there by about the jerk times a third of the half window. With the \
+            50 ms window it was 10-14 events per log; with an IMU none (free_motion)"]
+fn free_motion_pose() {
+    check("free-motion-pose", &[1, 3, 5]);
 }
 
 /// Translation only: the inertia is not excited and must come back null,

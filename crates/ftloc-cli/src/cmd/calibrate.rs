@@ -38,7 +38,7 @@ pub struct CalibrateArgs {
     #[arg(long, value_name = "KIND", default_value = "auto")]
     pub from: String,
     /// Free motion: with an IMU the length (s) of the blocks the log is averaged over (default 0.1),
-    /// with a pose only the window that differentiates it (default 0.05).
+    /// with a pose only the window that differentiates it (default 0.03).
     #[arg(long, value_name = "SECS", allow_hyphen_values = true)]
     pub motion_window_secs: Option<String>,
     /// Output: json (the payload JSON, default) or table (a report for people).

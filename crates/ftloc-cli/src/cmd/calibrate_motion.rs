@@ -20,9 +20,11 @@
 //! reason, never as a number.
 
 use anyhow::Context as _;
-use ftloc_core::motion::{KinematicsTracker, MotionConfig, MotionSource};
+use ftloc_core::motion::MotionSource;
 use ftloc_core::noise_estimate::estimate_noise_from_differences;
-use ftloc_core::payload::block_means::{BlockMeans, noise_sd_from_second_differences};
+use ftloc_core::payload::block_means::{
+    BlockMeans, MotionReading, PoseReadings, ReadingNoise, noise_sd_from_differences,
+};
 use ftloc_core::payload::dynamic::DynamicCalibration;
 use ftloc_core::{ImuReading, Sample};
 use ftloc_io::payload_json::MotionCalibrationJson;
@@ -33,7 +35,10 @@ use super::locate::input::Input;
 /// Samples held back for the noise estimate (2 s at 1 kHz).
 pub const NOISE_SAMPLES: usize = 2048;
 
-/// Default block length (s) with an IMU. The block means are exact for
+/// Length (s) of the differentiator that gives a pose's velocities.
+const POSE_VELOCITY_WINDOW_SECS: f64 = 0.01;
+
+/// Default block length (s). The block means are exact for
 /// any length; their angular acceleration's noise falls as `1/T`, and the
 /// motion's information above about `1/T` is averaged out: on
 /// `scripts/indep_motion.py`'s free motion (0.5-1.6 s moves) the inertia's
@@ -53,7 +58,6 @@ pub fn run(
     table: bool,
 ) -> anyhow::Result<()> {
     let name = source.name();
-    let motion = source.motion();
     let mut head: Vec<Sample> = Vec::with_capacity(NOISE_SAMPLES);
     for sample in source.by_ref() {
         head.push(sample?);
@@ -76,16 +80,9 @@ pub fn run(
         fit_from_imu(&mut source, &name, head, &imu_head, block_secs, &mut fit)?;
         MotionSource::Imu.as_str()
     } else {
-        let window_secs = window_secs.unwrap_or(MotionConfig::default().window_secs);
-        fit_from_tracker(
-            &mut source,
-            &name,
-            motion.name(),
-            head,
-            gravity_world,
-            window_secs,
-            &mut fit,
-        )?
+        let block_secs = window_secs.unwrap_or(DEFAULT_BLOCK_SECS);
+        fit_from_pose(&mut source, &name, head, gravity_world, block_secs, &mut fit)?;
+        MotionSource::Pose.as_str()
     };
     super::locate::input::print_warnings(&source.warnings());
     let result = fit.finish().map_err(|e| {
@@ -98,7 +95,7 @@ pub fn run(
     super::calibrate::print_result(&json, table.then(|| report(&name, &json)))
 }
 
-/// The IMU path: block means of `window_secs` ([`BlockMeans`]: no
+/// The IMU path: block means of `block_secs` ([`BlockMeans`]: no
 /// differentiator, the angular acceleration's mean exact), the
 /// accelerometer's and the gyro's noise from the head's second differences
 /// for the errors-in-variables corrections.
@@ -107,16 +104,17 @@ fn fit_from_imu(
     name: &str,
     head: Vec<Sample>,
     imu_head: &[ImuReading],
-    window_secs: f64,
+    block_secs: f64,
     fit: &mut DynamicCalibration,
 ) -> anyhow::Result<()> {
     let accel: Vec<Vector3<f64>> = imu_head.iter().map(|r| r.specific_force_in_sensor).collect();
     let gyro: Vec<Vector3<f64>> = imu_head.iter().map(|r| r.angular_velocity_in_sensor).collect();
-    if let Some(sd) = noise_sd_from_second_differences(&accel) {
-        fit.set_gravito_inertial_noise(sd);
-    }
-    let gyro_sd = noise_sd_from_second_differences(&gyro).unwrap_or_else(Vector3::zeros);
-    let mut blocks = BlockMeans::new(window_secs, MAX_GAP_OF_BLOCK * window_secs, gyro_sd);
+    let noise = ReadingNoise {
+        gravito_inertial_sd: noise_sd_from_differences(&accel, 2).unwrap_or_else(Vector3::zeros),
+        angular_velocity_sd: noise_sd_from_differences(&gyro, 2).unwrap_or_else(Vector3::zeros),
+        velocity_sd: Vector3::zeros(),
+    };
+    let mut blocks = BlockMeans::new(block_secs, MAX_GAP_OF_BLOCK * block_secs, noise);
     let mut feed = |sample: &Sample, fit: &mut DynamicCalibration| -> anyhow::Result<()> {
         let imu = sample.imu.with_context(|| {
             format!(
@@ -125,7 +123,7 @@ fn fit_from_imu(
                 sample.time_secs
             )
         })?;
-        if let Some(block) = blocks.push(sample.time_secs, &sample.wrench, &imu) {
+        if let Some(block) = blocks.push(sample.time_secs, &sample.wrench, &MotionReading::from_imu(&imu)) {
             block.push_into(fit);
         }
         Ok(())
@@ -140,48 +138,86 @@ fn fit_from_imu(
     Ok(())
 }
 
-/// The pose path: the kinematics tracker's centred differentiator over
-/// `window_secs`, one row per reading. Returns the motion source used.
-fn fit_from_tracker(
+/// The pose path: block means of `block_secs` from the pose's first
+/// derivatives only ([`PoseReadings`] over [`POSE_VELOCITY_WINDOW_SECS`];
+/// the acceleration's mean by integration by parts, module docs of
+/// [`ftloc_core::payload::block_means`]), with the pose's noise from the
+/// head's third differences for the errors-in-variables corrections.
+fn fit_from_pose(
     source: &mut Input,
     name: &str,
-    motion_name: Option<&'static str>,
     head: Vec<Sample>,
     gravity_world: Vector3<f64>,
-    window_secs: f64,
+    block_secs: f64,
     fit: &mut DynamicCalibration,
-) -> anyhow::Result<&'static str> {
-    let mut tracker = KinematicsTracker::new(MotionConfig {
-        window_secs,
-        causal: false,
-        gravity_world,
-    })
-    .context("invalid motion settings")?;
-    let mut feed = |sample: &Sample, fit: &mut DynamicCalibration| -> anyhow::Result<()> {
-        tracker.push(sample).with_context(|| {
-            format!(
-                "{name}: the sample at t = {} s has no motion data ({}); every sample of a free-motion calibration \
-                 needs the IMU or pose columns the first one has",
-                sample.time_secs,
-                motion_name.unwrap_or("none")
-            )
-        })?;
-        while let Some((s, k)) = tracker.pop() {
-            fit.push(&s.wrench, &k);
+) -> anyhow::Result<()> {
+    let missing = |s: &Sample| {
+        anyhow::anyhow!(
+            "{name}: the sample at t = {} s has no pose; every sample of a free-motion calibration needs the \
+             px,py,pz and qw,qx,qy,qz columns (or the IMU columns) the first one has",
+            s.time_secs
+        )
+    };
+    let mut positions = Vec::with_capacity(head.len());
+    let mut quaternions = Vec::with_capacity(head.len());
+    let mut last: Option<nalgebra::Vector4<f64>> = None;
+    for s in &head {
+        let (Some(p), Some(q)) = (s.sensor_position_in_world, s.world_from_sensor) else {
+            return Err(missing(s));
+        };
+        let mut q = q.into_inner().coords;
+        if last.is_some_and(|l| l.dot(&q) < 0.0) {
+            q = -q;
         }
-        Ok(())
+        last = Some(q);
+        positions.push(p);
+        quaternions.push(Vector3::new(q.x, q.y, q.z));
+    }
+    let mut dts: Vec<f64> = head.windows(2).map(|w| w[1].time_secs - w[0].time_secs).collect();
+    dts.sort_by(f64::total_cmp);
+    let dt = dts.get(dts.len() / 2).copied().filter(|d| *d > 0.0).unwrap_or(1e-3);
+    let half = ((POSE_VELOCITY_WINDOW_SECS / dt / 2.0).round() as usize).max(1);
+    // A centred first-derivative filter over 2M + 1 readings has the noise
+    // gain 1 / (Δt √(Σ k²)), Σ k² = M (M + 1)(2M + 1) / 3.
+    let m = half as f64;
+    let gain = 1.0 / (dt * (m * (m + 1.0) * (2.0 * m + 1.0) / 3.0).sqrt());
+    let position_sd = noise_sd_from_differences(&positions, 3).unwrap_or_else(Vector3::zeros);
+    // Quaternion components' noise σ_q: the rotation's is about 2 σ_q.
+    let quaternion_sd = noise_sd_from_differences(&quaternions, 3).unwrap_or_else(Vector3::zeros);
+    let rotation_sd = 2.0 * quaternion_sd.max();
+    let noise = ReadingNoise {
+        gravito_inertial_sd: Vector3::repeat(gravity_world.norm() * rotation_sd),
+        angular_velocity_sd: Vector3::repeat(rotation_sd * gain),
+        velocity_sd: Vector3::repeat(position_sd.max() * gain),
+    };
+    let mut readings = PoseReadings::new(half, gravity_world);
+    let mut blocks = BlockMeans::new(block_secs, MAX_GAP_OF_BLOCK * block_secs, noise);
+    let mut take = |out: Option<(Sample, MotionReading)>, fit: &mut DynamicCalibration| {
+        if let Some((s, r)) = out
+            && let Some(block) = blocks.push(s.time_secs, &s.wrench, &r)
+        {
+            block.push_into(fit);
+        }
     };
     for sample in &head {
-        feed(sample, fit)?;
+        take(readings.push(sample), fit);
     }
     drop(head);
     for sample in source.by_ref() {
-        feed(&sample?, fit)?;
+        let sample = sample?;
+        if sample.sensor_position_in_world.is_none() || sample.world_from_sensor.is_none() {
+            return Err(missing(&sample));
+        }
+        take(readings.push(&sample), fit);
     }
-    while let Some((s, k)) = tracker.flush_next() {
-        fit.push(&s.wrench, &k);
+    loop {
+        let out = readings.flush();
+        if out.is_none() {
+            break;
+        }
+        take(out, fit);
     }
-    Ok(tracker.source().map_or("none", |s| s.as_str()))
+    Ok(())
 }
 
 /// The report of `--format table`.

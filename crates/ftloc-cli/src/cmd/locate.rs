@@ -72,6 +72,10 @@ pub struct LocateArgs {
     /// Quiet time (s) that ends an event (default 0.05).
     #[arg(long, value_name = "SECS", allow_hyphen_values = true)]
     pub min_quiet: Option<String>,
+    /// With --payload and motion columns: length (s) of the window that differentiates the gyro (default
+    /// 0.05) or the pose (default 0.03); shorter follows fast moves better, at more noise.
+    #[arg(long, value_name = "SECS", allow_hyphen_values = true)]
+    pub motion_window_secs: Option<String>,
     /// Also write an MCAP file for ROS tools and Foxglove: the wrenches, the contact points and their
     /// markers (point, 3-sigma ellipsoid, lines of action); see docs/ros2.md.
     #[arg(long, value_name = "FILE.mcap")]
@@ -294,6 +298,11 @@ fn config_from_args(args: &LocateArgs) -> anyhow::Result<LocateConfig> {
     }
     if let Some(s) = &args.min_quiet {
         config.events.min_quiet_secs = parse_positive(s, "--min-quiet", "a duration in seconds, e.g. 0.05")?;
+    }
+    if let Some(s) = &args.motion_window_secs {
+        let secs = parse_positive(s, "--motion-window-secs", "a duration in seconds, e.g. 0.05")?;
+        config.motion.window_secs = secs;
+        config.motion.pose_window_secs = secs;
     }
     if config.events.end_sigma >= config.events.onset_sigma {
         anyhow::bail!(

@@ -19,8 +19,17 @@ pub const MAX_HALF_WINDOW: usize = 256;
 /// Settings of the [`KinematicsTracker`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotionConfig {
-    /// Length (s) of the differentiator's window. Default 0.05 s.
+    /// Length (s) of the window that differentiates the gyro (the angular
+    /// acceleration). Default 0.05 s.
     pub window_secs: f64,
+    /// Length (s) of the window that differentiates the pose twice (all of
+    /// the kinematics). Default 0.03 s: a pose's second derivative errs
+    /// where the acceleration bends (a minimum-jerk move's ends, where the
+    /// jerk steps) by about the jerk times a third of the half window, and
+    /// 30 ms halves the 50 ms window's false events on
+    /// `scripts/indep_motion.py`'s 0.5-1.6 s moves (docs/pipeline.md) while
+    /// 2 µm of position noise gives 0.01 m/s².
+    pub pose_window_secs: f64,
     /// Evaluate at the newest sample (no delay; for control loops) instead
     /// of the window's centre (half a window late; for logs).
     pub causal: bool,
@@ -32,6 +41,7 @@ impl Default for MotionConfig {
     fn default() -> Self {
         Self {
             window_secs: 0.05,
+            pose_window_secs: 0.03,
             causal: false,
             gravity_world: STANDARD_GRAVITY_WORLD,
         }
@@ -44,12 +54,17 @@ impl MotionConfig {
     /// # Errors
     /// [`CoreError::InvalidConfig`] for a bad window or gravity.
     pub fn validate(&self) -> Result<()> {
-        if !(self.window_secs.is_finite() && self.window_secs > 0.0) {
-            return Err(CoreError::InvalidConfig {
-                name: "window_secs",
-                value: self.window_secs.to_string(),
-                reason: "must be finite and > 0",
-            });
+        for (name, value) in [
+            ("window_secs", self.window_secs),
+            ("pose_window_secs", self.pose_window_secs),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(CoreError::InvalidConfig {
+                    name,
+                    value: value.to_string(),
+                    reason: "must be finite and > 0",
+                });
+            }
         }
         if !self.gravity_world.iter().all(|x| x.is_finite()) {
             return Err(CoreError::NonFinite { what: "gravity_world" });
@@ -233,11 +248,17 @@ impl KinematicsTracker {
         let dt = dts.get(dts.len() / 2).copied().filter(|d| *d > 0.0).unwrap_or(1e-3);
         let rate = 1.0 / dt;
         self.rate_hz = Some(rate);
-        let half = ((self.config.window_secs * rate / 2.0).round() as usize).clamp(1, MAX_HALF_WINDOW);
-        let lag = if self.config.causal { 0 } else { half };
+        let half_of = |secs: f64| ((secs * rate / 2.0).round() as usize).clamp(1, MAX_HALF_WINDOW);
+        let lag_of = |half: usize| if self.config.causal { 0 } else { half };
         match self.source {
-            Some(MotionSource::Imu) => self.imu.set_window(half, lag),
-            Some(MotionSource::Pose) => self.pose.set_window(half, lag),
+            Some(MotionSource::Imu) => {
+                let half = half_of(self.config.window_secs);
+                self.imu.set_window(half, lag_of(half));
+            }
+            Some(MotionSource::Pose) => {
+                let half = half_of(self.config.pose_window_secs);
+                self.pose.set_window(half, lag_of(half));
+            }
             _ => {}
         }
         for i in 0..n {

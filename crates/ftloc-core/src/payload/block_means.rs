@@ -34,6 +34,24 @@
 //! A gap longer than `max_gap_secs` ends the block without a row; a last
 //! block shorter than `block_secs` gives none.
 //!
+//! # From a pose
+//! With the sensor's pose (`R = world_from_sensor`, origin `p`) instead of
+//! an IMU, `γ = Rᵀ g − Rᵀ p̈` needs the second derivative of the position,
+//! whose smoothing errs where the acceleration bends (the ends of a
+//! minimum-jerk move). Integration by parts removes it from the block
+//! mean: with the sensor-frame velocity `v = Rᵀ ṗ` and `Ṙ = R [ω]×`,
+//!
+//! ```text
+//! mean(Rᵀ p̈) = (v(t₁) − v(t₀)) / (t₁ − t₀) + mean(ω × v)
+//! ```
+//!
+//! so a block needs first derivatives only (`ω = 2 Im(q* q̇)` and `ṗ`), from
+//! a short centred differentiator ([`PoseReadings`], 11 readings at 1 kHz)
+//! whose error is negligible. Each reading contributes
+//! `Rᵀ g − ω × v` to `mean(γ)`, the block's ends `−Δv / (t₁ − t₀)`. The
+//! velocity's and the angular velocity's noise at the two ends go into the
+//! row's errors-in-variables corrections as the gyro's does.
+//!
 //! # References
 //! * M. Gautier, "Dynamic identification of robots with power model",
 //!   ICRA 1997 (the same filter on the measurements and the regressor).
@@ -42,10 +60,47 @@
 
 use nalgebra::{SMatrix, SVector, Vector3};
 
-use super::dynamic::{DynamicCalibration, P};
-use crate::motion::Kinematics;
-use crate::sample::ImuReading;
+use super::dynamic::{DynamicCalibration, P, RowNoise};
+use crate::motion::{Differentiator, Kinematics};
+use crate::sample::{ImuReading, Sample};
 use crate::wrench::Wrench;
+
+/// What a block needs of one reading's motion (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotionReading {
+    /// The reading's part of the gravito-inertial acceleration `γ` (m/s²,
+    /// sensor frame): the accelerometer's `−(a − g)` whole, or `Rᵀ g − ω × v`
+    /// from a pose.
+    pub gravito_inertial_part_in_sensor: Vector3<f64>,
+    /// Angular velocity (rad/s, sensor frame).
+    pub angular_velocity_in_sensor: Vector3<f64>,
+    /// Velocity of the sensor origin in the sensor frame, `Rᵀ ṗ` (m/s);
+    /// zero with an IMU (its `γ` needs no boundary term).
+    pub velocity_in_sensor: Vector3<f64>,
+}
+
+impl MotionReading {
+    /// The reading of an IMU at the sensor origin.
+    pub fn from_imu(imu: &ImuReading) -> Self {
+        Self {
+            gravito_inertial_part_in_sensor: -imu.specific_force_in_sensor,
+            angular_velocity_in_sensor: imu.angular_velocity_in_sensor,
+            velocity_in_sensor: Vector3::zeros(),
+        }
+    }
+}
+
+/// White noise of a [`MotionReading`]'s parts, per axis (standard
+/// deviations; zero: none).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReadingNoise {
+    /// Of `gravito_inertial_part_in_sensor` (m/s²).
+    pub gravito_inertial_sd: Vector3<f64>,
+    /// Of `angular_velocity_in_sensor` (rad/s).
+    pub angular_velocity_sd: Vector3<f64>,
+    /// Of `velocity_in_sensor` (m/s).
+    pub velocity_sd: Vector3<f64>,
+}
 
 /// One row of the fit: the means over a block.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,9 +111,8 @@ pub struct BlockMean {
     pub regressor: SMatrix<f64, 6, P>,
     /// `(Σ wⱼ)² / Σ wⱼ²`: the block's noise is the reading's over this.
     pub information: f64,
-    /// Variance per axis of the noise in the mean angular acceleration
-    /// (rad²/s⁴).
-    pub alpha_noise_var: Vector3<f64>,
+    /// Variances of the noise in the row's regressor inputs.
+    pub noise: RowNoise,
     /// Mean kinematics (for the excitation figures).
     pub kinematics: Kinematics,
     /// Readings in the block.
@@ -72,7 +126,7 @@ impl BlockMean {
             &self.wrench,
             &self.regressor,
             self.information,
-            &self.alpha_noise_var,
+            &self.noise,
             &self.kinematics,
             self.samples,
         );
@@ -88,6 +142,7 @@ struct Last {
     regressor: SMatrix<f64, 6, P>,
     gamma: Vector3<f64>,
     omega: Vector3<f64>,
+    velocity: Vector3<f64>,
     /// Trapezoidal weight gathered so far (its left half interval).
     weight: f64,
 }
@@ -97,6 +152,7 @@ struct Last {
 struct Sums {
     first_time_secs: f64,
     first_omega: Vector3<f64>,
+    first_velocity: Vector3<f64>,
     wrench: SVector<f64, 6>,
     regressor: SMatrix<f64, 6, P>,
     gamma: Vector3<f64>,
@@ -125,7 +181,7 @@ impl Sums {
 pub struct BlockMeans {
     block_secs: f64,
     max_gap_secs: f64,
-    gyro_noise_var: Vector3<f64>,
+    noise: ReadingNoise,
     /// `A(0, 0, 0)`: the regressor's constant (bias) columns.
     base: SMatrix<f64, 6, P>,
     sums: Option<Sums>,
@@ -134,13 +190,18 @@ pub struct BlockMeans {
 
 impl BlockMeans {
     /// Blocks of `block_secs`; a gap over `max_gap_secs` between readings
-    /// drops the block it falls in; `gyro_noise_sd` the gyro's white noise
-    /// per axis (rad/s; zero: no correction).
-    pub fn new(block_secs: f64, max_gap_secs: f64, gyro_noise_sd: Vector3<f64>) -> Self {
+    /// drops the block it falls in; `noise` the readings' (for the
+    /// errors-in-variables corrections).
+    pub fn new(block_secs: f64, max_gap_secs: f64, noise: ReadingNoise) -> Self {
+        let clean = |v: Vector3<f64>| v.map(|s| if s.is_finite() && s > 0.0 { s } else { 0.0 });
         Self {
             block_secs,
             max_gap_secs,
-            gyro_noise_var: gyro_noise_sd.map(|s| if s.is_finite() { s * s } else { 0.0 }),
+            noise: ReadingNoise {
+                gravito_inertial_sd: clean(noise.gravito_inertial_sd),
+                angular_velocity_sd: clean(noise.angular_velocity_sd),
+                velocity_sd: clean(noise.velocity_sd),
+            },
             base: DynamicCalibration::regressor(&Kinematics::at_rest(Vector3::zeros())),
             sums: None,
             last: None,
@@ -150,14 +211,16 @@ impl BlockMeans {
     /// Adds a reading; returns the block it completes, if any. A reading
     /// with a non-finite value is skipped; one that does not come after the
     /// previous by more than 0 and at most `max_gap_secs` starts a new block.
-    pub fn push(&mut self, time_secs: f64, wrench: &Wrench, imu: &ImuReading) -> Option<BlockMean> {
+    pub fn push(&mut self, time_secs: f64, wrench: &Wrench, motion: &MotionReading) -> Option<BlockMean> {
         let y = wrench.to_vector();
-        let gamma = -imu.specific_force_in_sensor;
-        let omega = imu.angular_velocity_in_sensor;
+        let gamma = motion.gravito_inertial_part_in_sensor;
+        let omega = motion.angular_velocity_in_sensor;
+        let velocity = motion.velocity_in_sensor;
         if !(time_secs.is_finite()
             && y.iter().all(|x| x.is_finite())
             && gamma.iter().all(|x| x.is_finite())
-            && omega.iter().all(|x| x.is_finite()))
+            && omega.iter().all(|x| x.is_finite())
+            && velocity.iter().all(|x| x.is_finite()))
         {
             return None;
         }
@@ -172,6 +235,7 @@ impl BlockMeans {
             regressor: DynamicCalibration::regressor(&k),
             gamma,
             omega,
+            velocity,
             weight: 0.0,
         };
         let Some(mut last) = self.last.take() else {
@@ -195,13 +259,14 @@ impl BlockMeans {
         }
         sums.add(&reading);
         let sums = self.sums.take().expect("open");
-        Some(self.close(&sums, time_secs, &omega))
+        Some(self.close(&sums, time_secs, &omega, &velocity))
     }
 
     fn start(&mut self, reading: Last) {
         self.sums = Some(Sums {
             first_time_secs: reading.time_secs,
             first_omega: reading.omega,
+            first_velocity: reading.velocity,
             wrench: SVector::zeros(),
             regressor: SMatrix::zeros(),
             gamma: Vector3::zeros(),
@@ -213,21 +278,29 @@ impl BlockMeans {
         self.last = Some(reading);
     }
 
-    fn close(&self, s: &Sums, end_time_secs: f64, end_omega: &Vector3<f64>) -> BlockMean {
+    fn close(&self, s: &Sums, end_time_secs: f64, end_omega: &Vector3<f64>, end_velocity: &Vector3<f64>) -> BlockMean {
         let span = end_time_secs - s.first_time_secs;
         let alpha = (end_omega - s.first_omega) / span;
-        let with_alpha = DynamicCalibration::regressor(&Kinematics {
-            gravito_inertial_in_sensor: Vector3::zeros(),
+        let gamma_ends = -(end_velocity - s.first_velocity) / span;
+        let ends = DynamicCalibration::regressor(&Kinematics {
+            gravito_inertial_in_sensor: gamma_ends,
             angular_velocity_in_sensor: Vector3::zeros(),
             angular_acceleration_in_sensor: alpha,
         });
+        let information = s.weight * s.weight / s.weight_sq;
+        let square = |v: Vector3<f64>| v.component_mul(&v);
+        let ends_var = 2.0 / (span * span);
         BlockMean {
             wrench: s.wrench / s.weight,
-            regressor: s.regressor / s.weight + (with_alpha - self.base),
-            information: s.weight * s.weight / s.weight_sq,
-            alpha_noise_var: self.gyro_noise_var * (2.0 / (span * span)),
+            regressor: s.regressor / s.weight + (ends - self.base),
+            information,
+            noise: RowNoise {
+                gravito_inertial_var: square(self.noise.gravito_inertial_sd) / information
+                    + square(self.noise.velocity_sd) * ends_var,
+                angular_acceleration_var: square(self.noise.angular_velocity_sd) * ends_var,
+            },
             kinematics: Kinematics {
-                gravito_inertial_in_sensor: s.gamma / s.weight,
+                gravito_inertial_in_sensor: s.gamma / s.weight + gamma_ends,
                 angular_velocity_in_sensor: s.omega / s.weight,
                 angular_acceleration_in_sensor: alpha,
             },
@@ -236,20 +309,92 @@ impl BlockMeans {
     }
 }
 
-/// White-noise standard deviation per axis from second differences,
-/// `σ̂ = 1.4826 · MAD(Δ²x) / √6`: a smooth motion's second difference
-/// (`ẍ Δt²`) is far below the noise's, where first differences still carry
-/// `ẋ Δt` (a turning gyro changes by more than its noise from one reading
-/// to the next). `None` for fewer than 8 values.
-pub fn noise_sd_from_second_differences(values: &[Vector3<f64>]) -> Option<Vector3<f64>> {
+/// Readings for [`BlockMeans`] from the sensor's pose: `ω = 2 Im(q* q̇)`
+/// and `v = Rᵀ ṗ` by a short centred differentiator (first derivatives
+/// only; module docs), each reading handed back with its motion
+/// `half` readings late.
+#[derive(Debug, Clone)]
+pub struct PoseReadings {
+    differentiator: Differentiator<7, Sample>,
+    gravity_world: Vector3<f64>,
+    last_quaternion: Option<nalgebra::Vector4<f64>>,
+}
+
+impl PoseReadings {
+    /// A centred differentiator over `2 half + 1` readings.
+    pub fn new(half: usize, gravity_world: Vector3<f64>) -> Self {
+        Self {
+            differentiator: Differentiator::new(half.max(1), half.max(1)),
+            gravity_world,
+            last_quaternion: None,
+        }
+    }
+
+    /// Adds a sample (with `sensor_position_in_world` and
+    /// `world_from_sensor`; `None` without them); returns an earlier one
+    /// with its motion when its window is full.
+    pub fn push(&mut self, sample: &Sample) -> Option<(Sample, MotionReading)> {
+        let p = sample.sensor_position_in_world?;
+        let mut q = sample.world_from_sensor?.into_inner().coords;
+        // q and -q are one rotation: keep the sequence continuous.
+        if let Some(last) = self.last_quaternion
+            && last.dot(&q) < 0.0
+        {
+            q = -q;
+        }
+        self.last_quaternion = Some(q);
+        let x = SVector::<f64, 7>::from_iterator(p.iter().copied().chain(q.iter().copied()));
+        let (d, s) = self.differentiator.push(sample.time_secs, x, *sample)?;
+        Some((s, self.reading(&s, &d)))
+    }
+
+    /// The next of the last samples, at the end of the log.
+    pub fn flush(&mut self) -> Option<(Sample, MotionReading)> {
+        let (d, s) = self.differentiator.flush()?;
+        Some((s, self.reading(&s, &d)))
+    }
+
+    fn reading(&self, s: &Sample, d: &crate::motion::Derivatives<7>) -> MotionReading {
+        use nalgebra::{Quaternion, Vector4};
+        let quat = |v: &SVector<f64, 7>| Quaternion::from(Vector4::new(v[3], v[4], v[5], v[6]));
+        let q = quat(&d.value);
+        let norm = q.norm().max(f64::MIN_POSITIVE);
+        let omega = (q.conjugate() * quat(&d.first)).imag() * (2.0 / (norm * norm));
+        let r = s.world_from_sensor.expect("a pose sample");
+        let velocity = r.inverse_transform_vector(&Vector3::new(d.first[0], d.first[1], d.first[2]));
+        MotionReading {
+            gravito_inertial_part_in_sensor: r.inverse_transform_vector(&self.gravity_world) - omega.cross(&velocity),
+            angular_velocity_in_sensor: omega,
+            velocity_in_sensor: velocity,
+        }
+    }
+}
+
+/// White-noise standard deviation per axis from differences of `order`
+/// (2 or 3), `σ̂ = 1.4826 · MAD(Δᵏx) / √C(2k, k)`: a smooth motion's `k`-th
+/// difference (`x⁽ᵏ⁾ Δtᵏ`) is far below the noise's, where first
+/// differences still carry `ẋ Δt` (a turning gyro changes by more than its
+/// noise from one reading to the next; a pose needs the third, its second
+/// difference `p̈ Δt²` is of the order of micrometres). `None` for fewer
+/// than 8 values or another order.
+pub fn noise_sd_from_differences(values: &[Vector3<f64>], order: usize) -> Option<Vector3<f64>> {
+    let (stencil, norm): (&[f64], f64) = match order {
+        2 => (&[1.0, -2.0, 1.0], 6.0),
+        3 => (&[-1.0, 3.0, -3.0, 1.0], 20.0),
+        _ => return None,
+    };
     if values.len() < 8 {
         return None;
     }
     let mut sd = Vector3::zeros();
-    let mut d: Vec<f64> = Vec::with_capacity(values.len() - 2);
+    let mut d: Vec<f64> = Vec::with_capacity(values.len());
     for axis in 0..3 {
         d.clear();
-        d.extend(values.windows(3).map(|w| w[2][axis] - 2.0 * w[1][axis] + w[0][axis]));
+        d.extend(
+            values
+                .windows(stencil.len())
+                .map(|w| w.iter().zip(stencil).map(|(v, c)| v[axis] * c).sum::<f64>()),
+        );
         if d.iter().any(|x| !x.is_finite()) {
             return None;
         }
@@ -257,7 +402,7 @@ pub fn noise_sd_from_second_differences(values: &[Vector3<f64>]) -> Option<Vecto
         for x in d.iter_mut() {
             *x = (*x - median).abs();
         }
-        sd[axis] = 1.4826 * median_in_place(&mut d) / 6f64.sqrt();
+        sd[axis] = 1.4826 * median_in_place(&mut d) / norm.sqrt();
     }
     Some(sd)
 }
@@ -344,12 +489,12 @@ mod tests {
         // would be off by percent, the block mean by the trapezoidal rule only.
         let p = tool();
         let theta = theta(&p);
-        let mut blocks = BlockMeans::new(0.1, 0.01, Vector3::zeros());
+        let mut blocks = BlockMeans::new(0.1, 0.01, ReadingNoise::default());
         let mut n = 0;
         for i in 0..2000 {
             let t = i as f64 * 1e-3;
             let (w, imu) = reading(&p, t, 2.0);
-            if let Some(b) = blocks.push(t, &w, &imu) {
+            if let Some(b) = blocks.push(t, &w, &MotionReading::from_imu(&imu)) {
                 let predicted = b.regressor * theta;
                 let err = (predicted - b.wrench).abs().max();
                 assert!(err < 2e-5 * b.wrench.abs().max(), "block {n}: error {err:e}");
@@ -364,13 +509,13 @@ mod tests {
     #[test]
     fn a_gap_drops_its_block_and_starts_another() {
         let p = tool();
-        let mut blocks = BlockMeans::new(0.05, 0.005, Vector3::zeros());
+        let mut blocks = BlockMeans::new(0.05, 0.005, ReadingNoise::default());
         let mut starts = Vec::new();
         let mut t = 0.0;
         for i in 0..300 {
             t += if i == 120 { 0.02 } else { 1e-3 };
             let (w, imu) = reading(&p, t, 1.0);
-            if let Some(b) = blocks.push(t, &w, &imu) {
+            if let Some(b) = blocks.push(t, &w, &MotionReading::from_imu(&imu)) {
                 starts.push(b.samples);
             }
         }
@@ -384,11 +529,11 @@ mod tests {
         let p = tool();
         let noise = crate::NoiseModel::isotropic(0.05, 0.001).expect("noise");
         let mut fit = DynamicCalibration::new(&noise, Vector3::new(0.0, 0.0, -9.80665)).expect("fit");
-        let mut blocks = BlockMeans::new(0.05, 0.01, Vector3::zeros());
+        let mut blocks = BlockMeans::new(0.05, 0.01, ReadingNoise::default());
         for i in 0..20_000 {
             let t = i as f64 * 1e-3;
             let (w, imu) = reading(&p, t, 1.3);
-            if let Some(b) = blocks.push(t, &w, &imu) {
+            if let Some(b) = blocks.push(t, &w, &MotionReading::from_imu(&imu)) {
                 b.push_into(&mut fit);
             }
         }
@@ -403,7 +548,7 @@ mod tests {
     }
 
     #[test]
-    fn second_differences_see_the_noise_not_the_motion() {
+    fn differences_see_the_noise_not_the_motion() {
         // A ramp-like signal changing by 5 sd per reading plus noise of sd 1.
         let mut state = 0x1234_5678_u64;
         let mut gauss = || {
@@ -426,10 +571,81 @@ mod tests {
                 )
             })
             .collect();
-        let sd = noise_sd_from_second_differences(&v).expect("enough");
+        let sd = noise_sd_from_differences(&v, 2).expect("enough");
+        let sd3 = noise_sd_from_differences(&v, 3).expect("enough");
+        for (got, want) in sd3.iter().zip([1.0, 2.0, 0.5]) {
+            assert!((got / want - 1.0).abs() < 0.08, "third differences: {got} vs {want}");
+        }
         for (got, want) in sd.iter().zip([1.0, 2.0, 0.5]) {
             assert!((got / want - 1.0).abs() < 0.06, "{got} vs {want}");
         }
-        assert!(noise_sd_from_second_differences(&v[..7]).is_none());
+        assert!(noise_sd_from_differences(&v[..7], 2).is_none());
+        assert!(noise_sd_from_differences(&v, 4).is_none());
+    }
+
+    /// A pose `R = Rz(a) Rx(b)`, `p` on a Lissajous curve, with exact
+    /// kinematics: the sample (pose, the wrench of `p`) at `t`.
+    fn pose_sample(p: &Payload, t: f64) -> Sample {
+        let (ad, add) = (1.32 * (1.1 * t).cos(), -1.452 * (1.1 * t).sin());
+        let a = 1.2 * (1.1 * t).sin();
+        let (bd, bdd) = (-1.53 * (1.7 * t).sin(), -2.601 * (1.7 * t).cos());
+        let b = 0.9 * (1.7 * t).cos();
+        let rz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), a);
+        let rx = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), b);
+        let r = rz * rx;
+        let (ez, ex) = (Vector3::z(), Vector3::x());
+        let spin = rx.inverse_transform_vector(&(ez * ad));
+        let omega = spin + ex * bd;
+        let alpha = rx.inverse_transform_vector(&(ez * add)) - (ex * bd).cross(&spin) + ex * bdd;
+        let pos = Vector3::new(0.2 * (0.8 * t).sin(), 0.15 * (1.3 * t).cos(), 0.1 * (0.5 * t).sin());
+        let acc = Vector3::new(
+            -0.128 * (0.8 * t).sin(),
+            -0.2535 * (1.3 * t).cos(),
+            -0.025 * (0.5 * t).sin(),
+        );
+        let gamma = r.inverse_transform_vector(&(p.gravity_world - acc));
+        let w = p.inertial_wrench(&Kinematics {
+            gravito_inertial_in_sensor: gamma,
+            angular_velocity_in_sensor: omega,
+            angular_acceleration_in_sensor: alpha,
+        });
+        let mut s = Sample::new(t, w).with_orientation(r);
+        s.sensor_position_in_world = Some(pos);
+        s
+    }
+
+    #[test]
+    fn the_fit_from_a_pose_recovers_every_parameter() {
+        let p = tool();
+        let noise = crate::NoiseModel::isotropic(0.05, 0.001).expect("noise");
+        let mut fit = DynamicCalibration::new(&noise, p.gravity_world).expect("fit");
+        let mut readings = PoseReadings::new(5, p.gravity_world);
+        let mut blocks = BlockMeans::new(0.1, 0.01, ReadingNoise::default());
+        let mut take = |out: Option<(Sample, MotionReading)>, fit: &mut DynamicCalibration| {
+            if let Some((s, r)) = out
+                && let Some(b) = blocks.push(s.time_secs, &s.wrench, &r)
+            {
+                b.push_into(fit);
+            }
+        };
+        for i in 0..30_000 {
+            let s = pose_sample(&p, i as f64 * 1e-3);
+            take(readings.push(&s), &mut fit);
+        }
+        while let Some(out) = readings.flush() {
+            take(Some(out), &mut fit);
+        }
+        let r = fit.finish().expect("fit");
+        let got = r
+            .payload
+            .inertia_kgm2
+            .unwrap_or_else(|| panic!("{:?}", r.not_identified));
+        let want = p.inertia_kgm2.expect("set");
+        // First derivatives over 11 readings err by about the third
+        // derivative times (5 ms)^2 / 10: 1e-5 of these slow motions.
+        assert!((got - want).abs().max() < 1e-3 * want.abs().max(), "{got} vs {want}");
+        assert!((r.payload.mass_kg - p.mass_kg).abs() < 1e-5, "{}", r.payload.mass_kg);
+        assert!((r.payload.com_m - p.com_m).norm() < 1e-6, "{}", r.payload.com_m);
+        assert!((r.payload.torque_bias_nm - p.torque_bias_nm).norm() < 1e-6);
     }
 }

@@ -152,6 +152,16 @@ pub struct DynamicFit {
     pub excitation: Excitation,
 }
 
+/// Variances per axis of the noise in a row's regressor inputs
+/// ([`DynamicCalibration::push_mean`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RowNoise {
+    /// Of the gravito-inertial acceleration `γ` (m²/s⁴).
+    pub gravito_inertial_var: Vector3<f64>,
+    /// Of the angular acceleration `α` (rad²/s⁴).
+    pub angular_acceleration_var: Vector3<f64>,
+}
+
 /// Accumulates free-motion samples (module docs); O(1) per sample.
 #[derive(Debug, Clone)]
 pub struct DynamicCalibration {
@@ -176,9 +186,11 @@ pub struct DynamicCalibration {
     /// Standard deviation per axis of the noise in `γ` (m/s²), for the
     /// errors-in-variables correction (zero: none).
     gamma_noise_sd: Vector3<f64>,
-    /// The expected normal-matrix term of the noise in the rows' angular
-    /// accelerations ([`Self::push_mean`]).
-    alpha_noise_normal: SMatrix<f64, P, P>,
+    /// Rows added by [`Self::push`].
+    reading_rows: usize,
+    /// The expected normal-matrix term of the noise in the regressor of the
+    /// rows of [`Self::push_mean`].
+    row_noise_normal: SMatrix<f64, P, P>,
 }
 
 impl DynamicCalibration {
@@ -207,7 +219,8 @@ impl DynamicCalibration {
             direction_outer: Matrix3::zeros(),
             gravity_world,
             gamma_noise_sd: Vector3::zeros(),
-            alpha_noise_normal: SMatrix::zeros(),
+            reading_rows: 0,
+            row_noise_normal: SMatrix::zeros(),
         })
     }
 
@@ -245,8 +258,7 @@ impl DynamicCalibration {
             let g = Self::regressor(&unit) - base;
             correction += g.transpose() * self.weight * g * (sd * sd);
         }
-        // Per row: a mean of n readings has γ noise σ²/n and weight n W.
-        correction * self.rows as f64 + self.alpha_noise_normal
+        correction * self.reading_rows as f64 + self.row_noise_normal
     }
 
     /// The 6×16 regressor of the module docs.
@@ -283,6 +295,7 @@ impl DynamicCalibration {
         }
         self.accumulate(&y, &Self::regressor(k), 1.0, k);
         self.samples += 1;
+        self.reading_rows += 1;
     }
 
     /// Adds one row that stands for `samples` readings: the time average
@@ -290,17 +303,17 @@ impl DynamicCalibration {
     /// (the same linear filter on both sides of `w = A θ + n`, so the model
     /// holds for the row exactly), with `information = (Σ wⱼ)² / Σ wⱼ²` for
     /// the filter's weights (the row's noise covariance is `Σ / information`
-    /// for white noise `Σ`). `alpha_noise_var` is the variance per axis of
-    /// the noise in the row's angular acceleration (rad²/s⁴), corrected for
-    /// as the accelerometer's is ([`Self::set_gravito_inertial_noise`]);
-    /// `k` is the row's mean kinematics, for the excitation figures only.
-    /// [`super::block_means`] builds such rows from an IMU.
+    /// for white noise `Σ`). `noise` holds the variances of the noise in the
+    /// row's `γ` and `α`, corrected for as in
+    /// [`Self::set_gravito_inertial_noise`] (which applies to [`Self::push`]
+    /// only); `k` is the row's mean kinematics, for the excitation figures.
+    /// [`super::block_means`] builds such rows.
     pub fn push_mean(
         &mut self,
         y: &SVector<f64, 6>,
         a: &SMatrix<f64, 6, P>,
         information: f64,
-        alpha_noise_var: &Vector3<f64>,
+        noise: &RowNoise,
         k: &Kinematics,
         samples: usize,
     ) {
@@ -313,20 +326,28 @@ impl DynamicCalibration {
             return;
         }
         self.accumulate(y, a, information, k);
-        // The angular acceleration enters the regressor linearly with the
-        // constant `∂A/∂αₐ`; its noise adds `information σₐ² GₐᵀWGₐ` to the
-        // expected normal matrix.
+        // γ and α enter the regressor linearly with constant `∂A/∂γₐ`,
+        // `∂A/∂αₐ`; noise of variance `σₐ²` in them adds
+        // `information σₐ² GₐᵀWGₐ` to the expected normal matrix.
         let zero = Kinematics::at_rest(Vector3::zeros());
         let base = Self::regressor(&zero);
         for axis in 0..3 {
-            let var = alpha_noise_var[axis];
-            if !(var.is_finite() && var > 0.0) {
-                continue;
+            for (var, alpha) in [
+                (noise.gravito_inertial_var[axis], false),
+                (noise.angular_acceleration_var[axis], true),
+            ] {
+                if !(var.is_finite() && var > 0.0) {
+                    continue;
+                }
+                let mut unit = zero;
+                if alpha {
+                    unit.angular_acceleration_in_sensor[axis] = 1.0;
+                } else {
+                    unit.gravito_inertial_in_sensor[axis] = 1.0;
+                }
+                let g = Self::regressor(&unit) - base;
+                self.row_noise_normal += g.transpose() * self.weight * g * (var * information);
             }
-            let mut unit = zero;
-            unit.angular_acceleration_in_sensor[axis] = 1.0;
-            let g = Self::regressor(&unit) - base;
-            self.alpha_noise_normal += g.transpose() * self.weight * g * (var * information);
         }
         self.samples += samples;
     }
