@@ -683,7 +683,14 @@ fn inertia_doubt(theta: &SVector<f64, P>, cov: &SMatrix<f64, P, P>, e: &Excitati
         "peak angular velocity {:.2} rad/s, RMS angular acceleration {:.2} rad/s²",
         e.peak_angular_velocity_radps, e.rms_angular_acceleration_radps2
     );
-    if !(hi.is_finite() && sd_max.is_finite()) || hi < INERTIA_MIN_SIGMAS * sd_max {
+    if !(hi.is_finite() && sd_max.is_finite() && sd_max > 0.0) {
+        // The corrected normal matrix leaves nothing of the inertia: its
+        // columns carried the gyro's noise only.
+        Some(format!(
+            "the rotation does not excite the inertia beyond the gyro's noise ({motion}): rotate the tool faster \
+             and about all three axes"
+        ))
+    } else if hi < INERTIA_MIN_SIGMAS * sd_max {
         Some(format!(
             "the rotation determines the inertia too poorly (largest principal moment {hi:.2e} kg·m², standard \
              deviation {sd_max:.1e}; {motion}): rotate the tool faster and about all three axes"
