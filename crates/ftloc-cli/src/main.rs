@@ -45,6 +45,8 @@ enum Command {
     SimSensor(cmd::sim_sensor::SimSensorArgs),
     /// Convert a ROS 2 bag's wrenches to the CSV wrench log.
     Convert(cmd::convert::ConvertArgs),
+    /// Join a running ROS 2 system over DDS: subscribe to a WrenchStamped topic, publish contacts.
+    Ros2(cmd::ros2::Ros2Args),
 }
 
 fn main() -> ExitCode {
@@ -61,6 +63,7 @@ fn main() -> ExitCode {
         Command::Live(a) => cmd::live::run(a),
         Command::SimSensor(a) => cmd::sim_sensor::run(a),
         Command::Convert(a) => cmd::convert::run(a),
+        Command::Ros2(a) => cmd::ros2::run(a),
     };
     exit::report(result)
 }
@@ -78,7 +81,7 @@ fn usage_error(err: clap::Error) -> ExitCode {
         ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
             eprintln!(
                 "ftloc: error: a command is needed (locate, calibrate, simulate, experiment, demo, live, sim-sensor, \
-                 convert); see `ftloc --help`"
+                 convert, ros2); see `ftloc --help`"
             );
             ExitCode::from(2)
         }

@@ -50,7 +50,9 @@ mod writer;
 #[cfg(feature = "ros2")]
 pub use samples::{BagSamples, QUATERNION_NORM_TOLERANCE, REORDER_WINDOW};
 #[cfg(feature = "ros2")]
-pub use writer::{ContactMarkers, McapOptions, write_contacts_mcap, write_contacts_mcap_with};
+pub use writer::{
+    BASELINE_SAMPLES, ContactMarkers, McapOptions, contact_markers, write_contacts_mcap, write_contacts_mcap_with,
+};
 
 use std::path::Path;
 

@@ -19,6 +19,15 @@ pub const TF_MESSAGE: &str = "tf2_msgs/msg/TFMessage";
 pub const POINT_STAMPED: &str = "geometry_msgs/msg/PointStamped";
 /// `visualization_msgs/msg/MarkerArray`.
 pub const MARKER_ARRAY: &str = "visualization_msgs/msg/MarkerArray";
+/// `geometry_msgs/msg/PoseWithCovarianceStamped`.
+pub const POSE_WITH_COVARIANCE_STAMPED: &str = "geometry_msgs/msg/PoseWithCovarianceStamped";
+
+/// The variance ftloc puts on the rotational diagonal of a contact's pose
+/// covariance: a point has no orientation, and ROS drivers mark a pose
+/// component they do not measure with a variance far beyond any real one
+/// (as robot_localization expects; `-1` in element 0 is `sensor_msgs/Imu`'s
+/// "no estimate at all", which would hide the position too).
+pub const UNKNOWN_VARIANCE: f64 = 1e9;
 
 const NS_PER_SEC: i64 = 1_000_000_000;
 
@@ -292,6 +301,41 @@ pub fn encode_point_stamped(mut writer: CdrWriter, stamp: Time, frame_id: &str, 
     writer.into_bytes()
 }
 
+/// Encodes a `geometry_msgs/msg/PoseWithCovarianceStamped` of a point:
+/// `pose.position = point`, identity orientation, and the 6x6 row-major
+/// covariance over (x, y, z, rot x, rot y, rot z) with the point's 3x3
+/// `covariance_m2` (m²) in its upper-left block, [`UNKNOWN_VARIANCE`] on
+/// the rotational diagonal (a point has no orientation) and zeros elsewhere.
+pub fn encode_point_with_covariance(
+    mut writer: CdrWriter,
+    stamp: Time,
+    frame_id: &str,
+    point: [f64; 3],
+    covariance_m2: [[f64; 3]; 3],
+) -> Vec<u8> {
+    write_header(&mut writer, stamp, frame_id);
+    for v in point.iter().chain(&[0.0, 0.0, 0.0, 1.0]) {
+        writer.write_f64(*v);
+    }
+    for v in pose_covariance(covariance_m2) {
+        writer.write_f64(v);
+    }
+    writer.into_bytes()
+}
+
+/// The 6x6 row-major pose covariance of a point (see
+/// [`encode_point_with_covariance`]).
+pub fn pose_covariance(covariance_m2: [[f64; 3]; 3]) -> [f64; 36] {
+    let mut c = [0.0; 36];
+    for (i, row) in covariance_m2.iter().enumerate() {
+        c[i * 6..i * 6 + 3].copy_from_slice(row);
+    }
+    for k in 3..6 {
+        c[k * 6 + k] = UNKNOWN_VARIANCE;
+    }
+    c
+}
+
 /// `visualization_msgs/msg/Marker` type constants.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(i32)]
@@ -403,6 +447,15 @@ pub fn schema_text(type_name: &str) -> Option<String> {
             HEADER_DEFS,
             TIME_DEF,
             POINT_DEF,
+        ],
+        POSE_WITH_COVARIANCE_STAMPED => vec![
+            "std_msgs/Header header\ngeometry_msgs/PoseWithCovariance pose\n",
+            HEADER_DEFS,
+            TIME_DEF,
+            "MSG: geometry_msgs/PoseWithCovariance\ngeometry_msgs/Pose pose\nfloat64[36] covariance\n",
+            "MSG: geometry_msgs/Pose\ngeometry_msgs/Point position\ngeometry_msgs/Quaternion orientation\n",
+            POINT_DEF,
+            "MSG: geometry_msgs/Quaternion\nfloat64 x\nfloat64 y\nfloat64 z\nfloat64 w\n",
         ],
         MARKER_ARRAY => vec![
             "visualization_msgs/Marker[] markers\n",

@@ -173,6 +173,65 @@ struct PendingContact<'c> {
     force_sum: Vector3<f64>,
 }
 
+impl<'c> PendingContact<'c> {
+    fn new(index: usize, contact: &'c ContactJson) -> Self {
+        Self {
+            index,
+            contact,
+            stride: contact.samples.div_ceil(MAX_SAMPLE_LINES).max(1),
+            seen: 0,
+            baseline: Wrench::default(),
+            lines: Vec::new(),
+            force_sum: Vector3::zeros(),
+        }
+    }
+
+    /// One sample of the event; `recent` holds the wrenches before it (the
+    /// baseline is their mean, taken at the event's first sample).
+    fn feed(&mut self, sample: &Sample, recent: &VecDeque<Wrench>) {
+        if self.seen == 0 && !recent.is_empty() {
+            let sum = recent.iter().fold(Wrench::default(), |a, w| a + *w);
+            let n = recent.len() as f64;
+            self.baseline = Wrench::new(sum.force / n, sum.torque / n);
+        }
+        let change = sample.wrench - self.baseline;
+        if self.seen % self.stride == 0
+            && change.force.norm() >= SAMPLE_LINE_MIN_FORCE_FRACTION * self.contact.peak_force
+            && let Some(line) = sample_line(&change)
+        {
+            self.lines.push(line);
+        }
+        self.seen += 1;
+        self.force_sum += change.force;
+    }
+}
+
+/// The markers of contact `index` (numbered from 1), exactly as
+/// [`write_contacts_mcap`] writes them (see the module docs): `before`
+/// holds the wrenches just before the event (the last
+/// [`BASELINE_SAMPLES`] of them are its baseline), `event` the samples
+/// from `t_start` to `t_end`. For a live stream that keeps only the tail
+/// of a long event, `event` may be that tail: the sample lines are then
+/// drawn from it alone.
+pub fn contact_markers<'s>(
+    index: usize,
+    contact: &ContactJson,
+    before: &[Wrench],
+    event: impl IntoIterator<Item = &'s Sample>,
+    stamp: Time,
+    frame_id: &str,
+) -> Vec<Marker> {
+    let recent: VecDeque<Wrench> = before[before.len().saturating_sub(BASELINE_SAMPLES)..]
+        .iter()
+        .copied()
+        .collect();
+    let mut pending = PendingContact::new(index, contact);
+    for sample in event {
+        pending.feed(sample, &recent);
+    }
+    markers_of(&pending, stamp, frame_id)
+}
+
 struct Out {
     writer: Writer<BufWriter<File>>,
     wrench_channel: u16,
@@ -352,15 +411,7 @@ pub fn write_contacts_mcap_with<S: Borrow<Sample>>(
     let mut pending: Vec<PendingContact<'_>> = contacts
         .iter()
         .enumerate()
-        .map(|(i, contact)| PendingContact {
-            index: i + 1,
-            contact,
-            stride: contact.samples.div_ceil(MAX_SAMPLE_LINES).max(1),
-            seen: 0,
-            baseline: Wrench::default(),
-            lines: Vec::new(),
-            force_sum: Vector3::zeros(),
-        })
+        .map(|(i, contact)| PendingContact::new(i + 1, contact))
         .collect();
     let mut next_out = 0; // first contact not yet written
     let mut recent: VecDeque<Wrench> = VecDeque::with_capacity(BASELINE_SAMPLES);
@@ -385,20 +436,7 @@ pub fn write_contacts_mcap_with<S: Borrow<Sample>>(
             .take_while(|p| p.contact.t_start <= t)
             .filter(|p| t <= p.contact.t_end)
         {
-            if p.seen == 0 && !recent.is_empty() {
-                let sum = recent.iter().fold(Wrench::default(), |a, w| a + *w);
-                let n = recent.len() as f64;
-                p.baseline = Wrench::new(sum.force / n, sum.torque / n);
-            }
-            let change = sample.wrench - p.baseline;
-            if p.seen % p.stride == 0
-                && change.force.norm() >= SAMPLE_LINE_MIN_FORCE_FRACTION * p.contact.peak_force
-                && let Some(line) = sample_line(&change)
-            {
-                p.lines.push(line);
-            }
-            p.seen += 1;
-            p.force_sum += change.force;
+            p.feed(sample, &recent);
         }
         if recent.len() == BASELINE_SAMPLES {
             recent.pop_front();

@@ -1,0 +1,461 @@
+//! The DDS side of `ftloc ros2` (cargo feature `ros2-live`): the
+//! participant, the wrench subscription, the four publishers and the loop
+//! that feeds the shared streaming pipeline.
+
+use std::collections::{HashMap, VecDeque};
+use std::net::Ipv4Addr;
+use std::time::{Duration, Instant};
+
+use anyhow::anyhow;
+use ftloc_core::{Sample, Wrench};
+use ftloc_io::bag::msgs::{Time, encode_marker_array, encode_point_stamped, encode_point_with_covariance};
+use ftloc_io::bag::{BASELINE_SAMPLES, contact_markers};
+use ftloc_io::contact_json::ContactJson;
+use nalgebra::Vector3;
+use ros2_client::dds::rustdds::DomainParticipantBuilder;
+use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
+use ros2_client::qos::{Durability, History};
+use ros2_client::{
+    Context, Gid, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription,
+};
+use serde_json::json;
+
+use super::discovery::{Settings, ros_topic_of_dds};
+use super::wire::{EncodedCdr, WrenchStampedMsg};
+use super::{DEFAULT_WRENCH_TOPIC, Ros2Args};
+use crate::cmd::stream::{LiveFormat, Output, Pipeline, Sink, ViewState};
+use crate::exit::RuntimeFailure;
+
+/// The topics ftloc publishes.
+pub struct Topics;
+
+impl Topics {
+    /// Each contact's point.
+    pub const CONTACT: &'static str = "/ftloc/contact";
+    /// Each contact's point with its covariance.
+    pub const CONTACT_POSE: &'static str = "/ftloc/contact_pose";
+    /// Each contact's markers.
+    pub const MARKERS: &'static str = "/ftloc/markers";
+    /// The running estimate of the open contact.
+    pub const RUNNING_POSE: &'static str = "/ftloc/running/contact_pose";
+}
+
+/// The DDS type name of `geometry_msgs/msg/WrenchStamped`.
+const WRENCH_DDS_TYPE: &str = "geometry_msgs::msg::dds_::WrenchStamped_";
+
+/// Samples kept for the markers' sample lines (the tail of a longer
+/// contact is drawn): 9.4 s at 7 kHz, 65 s at 1 kHz, 3.7 MB.
+const RING_CAPACITY: usize = 1 << 16;
+
+/// How often the loop wakes without data (Ctrl-C, --duration, topic pick).
+const POLL_INTERVAL: Duration = Duration::from_millis(20);
+
+/// How often the topic pick looks at the discovered topics.
+const DISCOVERY_INTERVAL: Duration = Duration::from_millis(250);
+
+/// Depth of the publishers' history (transient local: late subscribers get
+/// the last contacts).
+const PUBLISH_DEPTH: usize = 100;
+
+fn runtime(what: &str, e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow!(RuntimeFailure(format!("{what}: {e}")))
+}
+
+fn subscribe(node: &mut Node, topic: &str, depth: usize) -> anyhow::Result<Subscription<WrenchStampedMsg>> {
+    let name = Name::parse(topic).map_err(|e| anyhow!("--topic {topic:?}: {e}"))?;
+    let qos = QosProfile::subscription_default()
+        .reliability_best_effort()
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth });
+    let dds_topic = node
+        .create_topic(&name, MessageTypeName::new("geometry_msgs", "WrenchStamped"), &qos)
+        .map_err(|e| runtime(&format!("cannot create the DDS topic {topic}"), e))?;
+    node.create_subscription::<WrenchStampedMsg>(&dds_topic, None)
+        .map_err(|e| runtime(&format!("cannot subscribe to {topic}"), e))
+}
+
+fn publisher(node: &mut Node, topic: &str, package: &str, type_name: &str) -> anyhow::Result<Publisher<EncodedCdr>> {
+    let name = Name::parse(topic).map_err(|e| anyhow!("{topic}: {e}"))?;
+    let qos = QosProfile::publisher_default()
+        .durability(Durability::TransientLocal)
+        .history(History::KeepLast { depth: PUBLISH_DEPTH });
+    let dds_topic = node
+        .create_topic(&name, MessageTypeName::new(package, type_name), &qos)
+        .map_err(|e| runtime(&format!("cannot create the DDS topic {topic}"), e))?;
+    node.create_publisher::<EncodedCdr>(&dds_topic, None)
+        .map_err(|e| runtime(&format!("cannot publish on {topic}"), e))
+}
+
+/// The four publishers.
+struct Publishers {
+    contact: Publisher<EncodedCdr>,
+    pose: Publisher<EncodedCdr>,
+    markers: Publisher<EncodedCdr>,
+    running: Publisher<EncodedCdr>,
+}
+
+impl Publishers {
+    fn new(node: &mut Node) -> anyhow::Result<Self> {
+        Ok(Self {
+            contact: publisher(node, Topics::CONTACT, "geometry_msgs", "PointStamped")?,
+            pose: publisher(node, Topics::CONTACT_POSE, "geometry_msgs", "PoseWithCovarianceStamped")?,
+            markers: publisher(node, Topics::MARKERS, "visualization_msgs", "MarkerArray")?,
+            running: publisher(node, Topics::RUNNING_POSE, "geometry_msgs", "PoseWithCovarianceStamped")?,
+        })
+    }
+}
+
+/// The pipeline's results to stdout and to the ftloc topics.
+struct RosSink {
+    out: Output,
+    publishers: Publishers,
+    /// `header.frame_id` of the latest wrench message.
+    frame_id: String,
+    /// `header.stamp` (ns) of the first sample: pipeline time 0.
+    first_ns: i64,
+    /// The latest samples, for the markers' sample lines.
+    ring: VecDeque<Sample>,
+    running_period: Option<Duration>,
+    last_running: Option<Instant>,
+    /// When the sample being processed arrived (taken from the reader).
+    arrived: Instant,
+    published: u64,
+    running_published: u64,
+    publish_errors: u64,
+    /// From the arrival of the sample that closed a contact to its messages
+    /// being handed to DDS (s): count, sum, max.
+    close_latency: (u64, f64, f64),
+}
+
+impl RosSink {
+    fn stamp(&self, t_secs: f64) -> Time {
+        let ns = self.first_ns.saturating_add((t_secs * 1e9).round() as i64);
+        Time::from_nanos(ns).unwrap_or_default()
+    }
+
+    fn send(&mut self, which: Which, message: Vec<u8>) {
+        let publisher = match which {
+            Which::Contact => &self.publishers.contact,
+            Which::Pose => &self.publishers.pose,
+            Which::Markers => &self.publishers.markers,
+            Which::Running => &self.publishers.running,
+        };
+        if let Err(e) = publisher.publish(EncodedCdr::new(message)) {
+            self.publish_errors += 1;
+            if self.publish_errors == 1 {
+                eprintln!("ftloc: warning: cannot publish a message ({e}); counting such failures in the summary");
+            }
+        }
+    }
+
+    fn push_ring(&mut self, sample: Sample) {
+        if self.ring.len() == RING_CAPACITY {
+            self.ring.pop_front();
+        }
+        self.ring.push_back(sample);
+    }
+
+    fn markers(&self, index: u64, json: &ContactJson, stamp: Time) -> Vec<u8> {
+        let start = self.ring.partition_point(|s| s.time_secs < json.t_start);
+        let before: Vec<Wrench> = self
+            .ring
+            .range(start.saturating_sub(BASELINE_SAMPLES)..start)
+            .map(|s| s.wrench)
+            .collect();
+        let event = self.ring.range(start..).take_while(|s| s.time_secs <= json.t_end);
+        let index = usize::try_from(index).unwrap_or(usize::MAX);
+        let markers = contact_markers(index, json, &before, event, stamp, &self.frame_id);
+        encode_marker_array(EncodedCdr::writer(), &markers)
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Which {
+    Contact,
+    Pose,
+    Markers,
+    Running,
+}
+
+impl Sink for RosSink {
+    fn contact(&mut self, json: &ContactJson, view: &ViewState) -> anyhow::Result<()> {
+        let stamp = self.stamp(json.t_end);
+        if let Some(point) = json.point {
+            let message = encode_point_stamped(EncodedCdr::writer(), stamp, &self.frame_id, point);
+            self.send(Which::Contact, message);
+            if let Some(covariance) = json.covariance {
+                let message =
+                    encode_point_with_covariance(EncodedCdr::writer(), stamp, &self.frame_id, point, covariance);
+                self.send(Which::Pose, message);
+            }
+        }
+        let message = self.markers(view.contacts, json, stamp);
+        self.send(Which::Markers, message);
+        self.published += 1;
+        let latency = self.arrived.elapsed().as_secs_f64();
+        let (n, sum, max) = self.close_latency;
+        self.close_latency = (n + 1, sum + latency, max.max(latency));
+        self.out.contact(json, view)
+    }
+
+    fn tick(&mut self, view: &ViewState) -> anyhow::Result<()> {
+        if let (Some(period), true, Some(point), Some(covariance)) = (
+            self.running_period,
+            view.in_contact,
+            view.running_point,
+            view.running_covariance,
+        ) && self.last_running.is_none_or(|t| t.elapsed() >= period)
+            && point.iter().chain(covariance.iter()).all(|v| v.is_finite())
+        {
+            self.last_running = Some(Instant::now());
+            let covariance: [[f64; 3]; 3] = covariance.transpose().into();
+            let message = encode_point_with_covariance(
+                EncodedCdr::writer(),
+                self.stamp(view.t),
+                &self.frame_id,
+                point.into(),
+                covariance,
+            );
+            self.send(Which::Running, message);
+            self.running_published += 1;
+        }
+        self.out.tick(view)
+    }
+}
+
+/// Sequence checks per publisher.
+#[derive(Default)]
+struct Counters {
+    received: u64,
+    lost: u64,
+    out_of_order: u64,
+    duplicates: u64,
+    malformed: u64,
+    read_errors: u64,
+    publishers: HashMap<Gid, i64>,
+}
+
+impl Counters {
+    /// Counts a message by its writer's sequence number; false when it
+    /// repeats or precedes one already seen (then it is dropped).
+    fn sequence(&mut self, publisher: Gid, sequence: i64) -> bool {
+        match self.publishers.insert(publisher, sequence) {
+            None => true,
+            Some(last) if sequence > last => {
+                self.lost += u64::try_from(sequence - last - 1).unwrap_or(0);
+                true
+            }
+            Some(last) => {
+                self.publishers.insert(publisher, last);
+                if sequence == last {
+                    self.duplicates += 1;
+                } else {
+                    self.out_of_order += 1;
+                }
+                false
+            }
+        }
+    }
+}
+
+/// Picks the wrench topic while none is given and no sample has arrived:
+/// the default while it has a publisher, else the one WrenchStamped topic
+/// discovered, when there is exactly one.
+fn pick_topic(context: &Context, current: &str) -> Option<String> {
+    let topics: Vec<String> = context
+        .discovered_topics()
+        .into_iter()
+        .filter(|t| t.type_name == WRENCH_DDS_TYPE)
+        .filter_map(|t| ros_topic_of_dds(&t.name).or_else(|| t.name.starts_with('/').then(|| t.name.clone())))
+        .collect();
+    if topics.iter().any(|t| t == DEFAULT_WRENCH_TOPIC) {
+        return (current != DEFAULT_WRENCH_TOPIC).then(|| DEFAULT_WRENCH_TOPIC.to_string());
+    }
+    let mut unique = topics;
+    unique.sort();
+    unique.dedup();
+    match unique.as_slice() {
+        [only] if only != current => Some(only.clone()),
+        _ => None,
+    }
+}
+
+/// Runs the node until `--duration`, Ctrl-C or SIGTERM.
+pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
+    for w in &settings.warnings {
+        eprintln!("ftloc: warning: {w}");
+    }
+    let format = args
+        .format
+        .unwrap_or(if std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+            LiveFormat::View
+        } else {
+            LiveFormat::Jsonl
+        });
+    let mut builder = DomainParticipantBuilder::new(settings.domain_id);
+    if settings.localhost_only {
+        builder = builder.with_only_networks([Ipv4Addr::LOCALHOST]);
+    }
+    let participant = builder.build().map_err(|e| {
+        runtime(
+            &format!("cannot start the DDS participant in domain {}", settings.domain_id),
+            e,
+        )
+    })?;
+    let context = Context::from_domain_participant(participant).map_err(|e| runtime("cannot start ROS 2", e))?;
+    let node_name =
+        NodeName::new("/", &args.node_name).map_err(|e| anyhow!("--node-name {:?}: {e}", args.node_name))?;
+    let mut node = context
+        .new_node(node_name, NodeOptions::new().enable_rosout(false))
+        .map_err(|e| runtime("cannot create the node", e))?;
+    let publishers = Publishers::new(&mut node)?;
+    let mut topic = args.topic.clone().unwrap_or_else(|| DEFAULT_WRENCH_TOPIC.to_string());
+    let mut subscription = subscribe(&mut node, &topic, args.queue_depth)?;
+    let mut poll = Poll::new().map_err(|e| runtime("cannot poll", e))?;
+    const WRENCH: Token = Token(1);
+    poll.registry()
+        .register(&mut subscription, WRENCH, Interest::READABLE)
+        .map_err(|e| runtime("cannot poll the subscription", e))?;
+    let mut events = Events::with_capacity(16);
+
+    let mut pipeline = Pipeline::new(&args.estimator, (1e-9, 1e-12))?;
+    let mut sink = RosSink {
+        out: Output::new(format),
+        publishers,
+        frame_id: String::new(),
+        first_ns: 0,
+        ring: VecDeque::with_capacity(RING_CAPACITY),
+        running_period: (args.running_rate > 0.0).then(|| Duration::from_secs_f64(1.0 / args.running_rate)),
+        last_running: None,
+        arrived: Instant::now(),
+        published: 0,
+        running_published: 0,
+        publish_errors: 0,
+        close_latency: (0, 0.0, 0.0),
+    };
+    let mut counters = Counters::default();
+    let mut first_ns: Option<i64> = None;
+    let mut last_ns = i64::MIN;
+    let mut frame_changes = 0u64;
+    let started = Instant::now();
+    let stop_at = args.duration.map(Duration::from_secs_f64);
+    let mut last_discovery = Instant::now();
+    let mut first_arrival: Option<Instant> = None;
+    let mut stopped = "duration";
+    crate::interrupt::install();
+    eprintln!(
+        "ftloc: ros2: node /{} in domain {} ({}), listening on {topic}",
+        args.node_name, settings.domain_id, settings.range
+    );
+    loop {
+        if crate::interrupt::requested() {
+            stopped = "interrupted";
+            break;
+        }
+        let remaining = match stop_at {
+            Some(d) => match d.checked_sub(started.elapsed()) {
+                Some(r) if !r.is_zero() => r.min(POLL_INTERVAL),
+                _ => break,
+            },
+            None => POLL_INTERVAL,
+        };
+        if let Err(e) = poll.poll(&mut events, Some(remaining))
+            && e.kind() != std::io::ErrorKind::Interrupted
+        {
+            return Err(runtime("polling the DDS subscription failed", e));
+        }
+        // Edge-triggered: take everything that is there (also on a timeout,
+        // which costs one empty take).
+        loop {
+            let (message, info) = match subscription.take() {
+                Ok(Some(m)) => m,
+                Ok(None) => break,
+                Err(e) => {
+                    counters.read_errors += 1;
+                    if counters.read_errors == 1 {
+                        eprintln!("ftloc: warning: a wrench message could not be read ({e}); counted as malformed");
+                    }
+                    counters.malformed += 1;
+                    continue;
+                }
+            };
+            counters.received += 1;
+            sink.arrived = Instant::now();
+            first_arrival.get_or_insert(sink.arrived);
+            if !counters.sequence(info.publisher_gid(), info.sequence_number()) {
+                continue;
+            }
+            let force = Vector3::from(message.wrench.force.to_array());
+            let torque = Vector3::from(message.wrench.torque.to_array());
+            if !force.iter().chain(torque.iter()).all(|v| v.is_finite()) {
+                counters.malformed += 1;
+                continue;
+            }
+            let ns = message.header.stamp.to_nanos();
+            if ns <= last_ns {
+                // Stamps must increase (several publishers on one topic, a clock step back).
+                counters.out_of_order += 1;
+                continue;
+            }
+            last_ns = ns;
+            let t0 = *first_ns.get_or_insert(ns);
+            sink.first_ns = t0;
+            if sink.frame_id != message.header.frame_id {
+                if !sink.frame_id.is_empty() {
+                    frame_changes += 1;
+                }
+                sink.frame_id = message.header.frame_id;
+            }
+            let sample = Sample::new((ns - t0) as f64 / 1e9, Wrench::new(force, torque));
+            sink.push_ring(sample);
+            pipeline.push(sample, 0, &mut sink)?;
+        }
+        if args.topic.is_none() && counters.received == 0 && last_discovery.elapsed() >= DISCOVERY_INTERVAL {
+            last_discovery = Instant::now();
+            if let Some(found) = pick_topic(&context, &topic) {
+                eprintln!("ftloc: ros2: {topic} has no publisher; listening on {found}, the WrenchStamped topic found");
+                let _ = poll.registry().deregister(&mut subscription);
+                subscription = subscribe(&mut node, &found, args.queue_depth)?;
+                poll.registry()
+                    .register(&mut subscription, WRENCH, Interest::READABLE)
+                    .map_err(|e| runtime("cannot poll the subscription", e))?;
+                topic = found;
+            }
+        }
+    }
+    pipeline.finish(&mut sink)?;
+    let elapsed = started.elapsed().as_secs_f64();
+    let streaming_secs = first_arrival.map_or(0.0, |t| t.elapsed().as_secs_f64());
+    let (n, sum, max) = sink.close_latency;
+    sink.out.summary(json!({
+        "received": counters.received,
+        "accepted": pipeline.samples,
+        "lost": counters.lost,
+        "out_of_order": counters.out_of_order,
+        "duplicates": counters.duplicates,
+        "malformed": counters.malformed,
+        "publishers": counters.publishers.len(),
+        "samples": pipeline.samples,
+        "contacts": pipeline.contacts,
+        "unsolved": pipeline.unsolved,
+        "open_contact": pipeline.open_contact(),
+        "published_contacts": sink.published,
+        "published_running": sink.running_published,
+        "publish_errors": sink.publish_errors,
+        "close_to_publish_secs": {
+            "mean": if n > 0 { Some(sum / n as f64) } else { None },
+            "max": if n > 0 { Some(max) } else { None },
+        },
+        "frame_id": sink.frame_id,
+        "frame_changes": frame_changes,
+        "first_stamp_ns": first_ns,
+        "elapsed_secs": elapsed,
+        "samples_per_sec": pipeline.samples as f64 / streaming_secs.max(1e-9),
+        "noise": pipeline.noise_json(),
+        "stopped": stopped,
+        "topic": topic,
+        "domain_id": settings.domain_id,
+        "discovery": settings.range,
+        "source": format!("ros2://{topic}"),
+    }))
+}
