@@ -195,7 +195,7 @@ impl<'c> PendingContact<'c> {
             self.baseline = Wrench::new(sum.force / n, sum.torque / n);
         }
         let change = sample.wrench - self.baseline;
-        if self.seen % self.stride == 0
+        if self.seen.is_multiple_of(self.stride)
             && change.force.norm() >= SAMPLE_LINE_MIN_FORCE_FRACTION * self.contact.peak_force
             && let Some(line) = sample_line(&change)
         {

@@ -260,13 +260,15 @@ impl Counters {
 
 /// Picks the wrench topic while none is given and no sample has arrived:
 /// the default while it has a publisher, else the one WrenchStamped topic
-/// discovered, when there is exactly one.
+/// that has publishers, when there is exactly one.
 fn pick_topic(context: &Context, current: &str) -> Option<String> {
     let topics: Vec<String> = context
-        .discovered_topics()
+        .domain_participant()
+        .discovered_writers()
         .into_iter()
-        .filter(|t| t.type_name == WRENCH_DDS_TYPE)
-        .filter_map(|t| ros_topic_of_dds(&t.name).or_else(|| t.name.starts_with('/').then(|| t.name.clone())))
+        .map(|w| w.publication_topic_data)
+        .filter(|p| p.type_name == WRENCH_DDS_TYPE)
+        .filter_map(|p| ros_topic_of_dds(&p.topic_name))
         .collect();
     if topics.iter().any(|t| t == DEFAULT_WRENCH_TOPIC) {
         return (current != DEFAULT_WRENCH_TOPIC).then(|| DEFAULT_WRENCH_TOPIC.to_string());

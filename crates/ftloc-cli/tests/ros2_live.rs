@@ -1,0 +1,253 @@
+//! `ftloc ros2` against an independent DDS implementation: Eclipse Cyclone
+//! DDS through its Python binding (scripts/ros2_peer.py, in a venv made
+//! under `target/ros2-venv` from scripts/requirements-ros2.txt, or the
+//! Python that `FTLOC_ROS2_PYTHON` names).
+//!
+//! Every run happens inside a network namespace made here that holds only
+//! `lo` (`unshare -n`, or `unshare -rn` when not root): ftloc with
+//! `--localhost-only`, Cyclone with multicast off and the unicast peer
+//! 127.0.0.1, so no DDS packet can leave the machine. Where no namespace
+//! can be made the tests print why and pass without running (there is no
+//! safe place for DDS traffic then).
+//!
+//! Needs the cargo feature `ros2-live`:
+//! `cargo test -p ftloc-cli --features ros2-live --test ros2_live`.
+
+use std::fs::{self, File};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+use serde_json::Value;
+
+fn repo_root() -> PathBuf {
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    manifest
+        .ancestors()
+        .find(|p| p.join("scripts").join("ros2_peer.py").is_file())
+        .unwrap_or_else(|| panic!("no scripts/ros2_peer.py above {}", manifest.display()))
+        .to_path_buf()
+}
+
+fn run_checked(cmd: &mut Command, what: &str) -> Result<(), String> {
+    let out = cmd.output().map_err(|e| format!("{what}: cannot run {cmd:?}: {e}"))?;
+    if out.status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{what}: {cmd:?} failed ({}):\n{}\n{}",
+            out.status,
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        ))
+    }
+}
+
+/// `target/ros2-venv` with scripts/requirements-ros2.txt, made once under a lock.
+fn make_venv() -> Result<PathBuf, String> {
+    let root = repo_root();
+    let requirements_path = root.join("scripts").join("requirements-ros2.txt");
+    let requirements =
+        fs::read_to_string(&requirements_path).map_err(|e| format!("{}: {e}", requirements_path.display()))?;
+    let target = root.join("target");
+    fs::create_dir_all(&target).map_err(|e| format!("{}: {e}", target.display()))?;
+    let lock_path = target.join("ros2-venv.lock");
+    let lock = File::create(&lock_path).map_err(|e| format!("{}: {e}", lock_path.display()))?;
+    lock.lock()
+        .map_err(|e| format!("cannot lock {}: {e}", lock_path.display()))?;
+    let venv = target.join("ros2-venv");
+    let python = venv.join("bin").join("python");
+    let marker = venv.join(".ftloc-requirements");
+    if fs::read_to_string(&marker).is_ok_and(|m| m == requirements) && python.is_file() {
+        return Ok(python);
+    }
+    if venv.exists() {
+        fs::remove_dir_all(&venv).map_err(|e| format!("cannot remove the stale {}: {e}", venv.display()))?;
+    }
+    run_checked(
+        Command::new("python3").arg("-m").arg("venv").arg(&venv),
+        "creating the ros2 venv",
+    )?;
+    run_checked(
+        Command::new(&python)
+            .args(["-m", "pip", "install", "--disable-pip-version-check", "--quiet", "-r"])
+            .arg(&requirements_path),
+        "installing cyclonedds into the venv (needs network access to PyPI)",
+    )?;
+    fs::write(&marker, &requirements).map_err(|e| format!("{}: {e}", marker.display()))?;
+    Ok(python)
+}
+
+/// The Python with `cyclonedds`; panics (failing the test) when there is none.
+fn peer_python() -> PathBuf {
+    static PYTHON: OnceLock<Result<PathBuf, String>> = OnceLock::new();
+    let result = PYTHON.get_or_init(|| {
+        let python = match std::env::var_os("FTLOC_ROS2_PYTHON") {
+            Some(p) => PathBuf::from(p),
+            None => make_venv()?,
+        };
+        run_checked(
+            Command::new(&python).args(["-c", "import cyclonedds.domain, cyclonedds.idl"]),
+            &format!("checking that {} has cyclonedds", python.display()),
+        )?;
+        Ok(python)
+    });
+    match result {
+        Ok(p) => p.clone(),
+        Err(e) => panic!(
+            "the cyclonedds Python environment is not available: {e}\nFix: give the machine network access \
+             to PyPI, or set FTLOC_ROS2_PYTHON to a python that has `pip install -r scripts/requirements-ros2.txt`."
+        ),
+    }
+}
+
+/// The `unshare` arguments that make a network namespace here (`-n` as
+/// root, `-rn` in a user namespace otherwise), or why none can be made.
+fn namespace_args() -> Result<&'static [&'static str], String> {
+    static ARGS: OnceLock<Result<&'static [&'static str], String>> = OnceLock::new();
+    ARGS.get_or_init(|| {
+        let mut reasons = Vec::new();
+        for args in [&["-n"][..], &["-rn"][..]] {
+            let out = Command::new("unshare")
+                .args(args)
+                .args(["sh", "-c", "ip link set lo up && ip -o link show | wc -l"])
+                .output();
+            match out {
+                Ok(o) if o.status.success() && String::from_utf8_lossy(&o.stdout).trim() == "1" => return Ok(args),
+                Ok(o) => reasons.push(format!(
+                    "unshare {}: {} {}",
+                    args.join(" "),
+                    o.status,
+                    String::from_utf8_lossy(&o.stderr).trim()
+                )),
+                Err(e) => reasons.push(format!("unshare {}: {e}", args.join(" "))),
+            }
+        }
+        Err(reasons.join("; "))
+    })
+    .clone()
+}
+
+/// Runs scripts/ros2_peer.py in a fresh namespace holding only `lo`;
+/// `None` (and a printed reason) when no namespace can be made.
+fn run_peer(dir: &Path, extra: &[&str]) -> Option<(i32, Value, String)> {
+    let ns = match namespace_args() {
+        Ok(a) => a,
+        Err(why) => {
+            println!("SKIPPED: no network namespace can be made here ({why}); DDS runs only inside one");
+            return None;
+        }
+    };
+    let python = peer_python();
+    let script = repo_root().join("scripts").join("ros2_peer.py");
+    let out = Command::new("timeout")
+        .arg("180")
+        .arg("unshare")
+        .args(ns)
+        .args(["sh", "-c", "ip link set lo up && exec \"$@\"", "sh"])
+        .arg(&python)
+        .arg(&script)
+        .arg("--ftloc")
+        .arg(env!("CARGO_BIN_EXE_ftloc"))
+        .arg("--csv")
+        .arg(dir.join("wrench.csv"))
+        .arg("--truth")
+        .arg(dir.join("truth.json"))
+        .args(extra)
+        .output()
+        .expect("run the peer");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    let report: Value = stdout
+        .lines()
+        .rev()
+        .find_map(|l| serde_json::from_str(l).ok())
+        .unwrap_or_else(|| panic!("the peer printed no report ({}):\n{stdout}\n{stderr}", out.status));
+    Some((out.status.code().unwrap_or(-1), report, stderr))
+}
+
+fn simulated_press() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_ftloc"))
+        .args(["simulate", "press", "--seed", "1", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    dir
+}
+
+fn assert_passed(code: i32, report: &Value, stderr: &str) {
+    let pretty = serde_json::to_string_pretty(report).unwrap();
+    assert_eq!(code, 0, "the peer's checks failed:\n{pretty}\n{stderr}");
+    assert_eq!(report["failures"].as_array().map(Vec::len), Some(0), "{pretty}");
+}
+
+#[test]
+fn contacts_come_back_over_dds_to_cyclone() {
+    let dir = simulated_press();
+    let Some((code, report, stderr)) = run_peer(dir.path(), &["--rate", "1000", "--timeout", "30"]) else {
+        return;
+    };
+    println!("{}", serde_json::to_string_pretty(&report).unwrap());
+    assert_passed(code, &report, &stderr);
+    // The press scenario has three presses; each came back on all three topics.
+    assert_eq!(report["expected_contacts"], 3);
+    for topic in ["contact", "pose", "markers"] {
+        assert_eq!(report["received"][topic], 3, "{topic}");
+    }
+    let summary = &report["summary"];
+    assert_eq!(summary["received"], 6201);
+    assert_eq!(summary["lost"], 0);
+    assert_eq!(summary["contacts"], 3);
+    assert_eq!(summary["published_contacts"], 3);
+    assert_eq!(summary["stopped"], "interrupted");
+}
+
+#[test]
+fn a_lone_wrench_topic_is_found_without_topic_and_the_domain_is_honoured() {
+    let dir = simulated_press();
+    let Some((code, report, stderr)) = run_peer(
+        dir.path(),
+        &[
+            "--rate",
+            "4000",
+            "--topic",
+            "/bota/ft_sensor/wrench",
+            "--domain",
+            "7",
+            "--timeout",
+            "30",
+        ],
+    ) else {
+        return;
+    };
+    assert_passed(code, &report, &stderr);
+    assert_eq!(report["summary"]["topic"], "/bota/ft_sensor/wrench");
+    assert_eq!(report["summary"]["domain_id"], 7);
+    assert!(
+        report["ftloc_stderr"]
+            .as_str()
+            .is_some_and(|s| s.contains("listening on /bota/ft_sensor/wrench")),
+        "{report}"
+    );
+}
+
+#[test]
+fn another_domain_hears_nothing() {
+    let dir = simulated_press();
+    let Some((code, report, _)) = run_peer(dir.path(), &["--domain", "3", "--ftloc-domain", "4", "--timeout", "4"])
+    else {
+        return;
+    };
+    // The peer never matches ftloc's subscription: a setup failure (3), and
+    // ftloc exits cleanly on SIGINT with nothing received.
+    assert_eq!(code, 3, "{report}");
+    assert!(
+        report["setup"].as_str().is_some_and(|s| s.contains("no match")),
+        "{report}"
+    );
+    assert_eq!(report["ftloc_exit"], 0, "{report}");
+    assert_eq!(report["summary"]["received"], 0, "{report}");
+    assert_eq!(report["summary"]["domain_id"], 4, "{report}");
+}
