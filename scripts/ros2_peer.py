@@ -207,6 +207,10 @@ def main():
     ap.add_argument("--ftloc-domain", type=int, help="ROS_DOMAIN_ID for ftloc (default: --domain)")
     ap.add_argument("--timeout", type=float, default=30.0, help="seconds to wait for matching and for the contacts")
     args = ap.parse_args()
+    names = sorted(os.listdir("/sys/class/net"))
+    if names != ["lo"]:
+        print(json.dumps({"setup": "interfaces %s: run inside a network namespace holding only lo" % names}))
+        sys.exit(3)
 
     failures = []
     report = {"failures": failures}

@@ -1,0 +1,126 @@
+"""Benchmark of `ftloc ros2`: sustained rate without loss, and the latency
+from the last wrench sample of a contact to its published point.
+
+Cyclone DDS (PyPI `cyclonedds`, scripts/requirements-ros2.txt) publishes a
+simulated log (`ftloc simulate press --rate R --duration-secs S`) as
+geometry_msgs/msg/WrenchStamped at R Hz, best effort, to `ftloc ros2
+--localhost-only`, and takes /ftloc/contact back. Per rate it prints one
+JSON line: the rate the publisher held, what ftloc's summary counted
+(received, lost, out_of_order), the contacts against `ftloc live --replay`
+of the same log, and the latency of each contact's PointStamped after the
+sample stamped t_end was written (which includes the end of the event
+being confirmed: the detector's quiet hold) with ftloc's own share
+(arrival of the closing sample to the messages handed to DDS).
+
+Runs only inside a network namespace holding nothing but `lo`:
+
+    unshare -n sh -c 'ip link set lo up && exec target/ros2-venv/bin/python \\
+        scripts/bench_ros2.py --ftloc target/release/ftloc --rates 1000,7000 --seconds 20'
+"""
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import ros2_peer as peer  # noqa: E402  (sets CYCLONEDDS_URI to loopback only)
+
+
+def only_loopback():
+    names = sorted(os.listdir("/sys/class/net"))
+    return names == ["lo"], names
+
+
+def run_rate(ftloc, rate, seconds, timeout):
+    tmp = tempfile.mkdtemp(prefix="ftloc-bench-ros2-")
+    subprocess.run(
+        [ftloc, "simulate", "press", "--seed", "1", "--rate", str(rate), "--duration-secs", str(seconds), "--out", tmp],
+        check=True,
+        capture_output=True,
+    )
+    csv_path = os.path.join(tmp, "wrench.csv")
+    rows = peer.read_csv(csv_path)
+    expected = peer.replay(ftloc, csv_path)
+    proc = peer.start_ftloc(ftloc, [], 3 * timeout + 2 * seconds + 10)
+    try:
+        dp, writer, readers = peer.participant_and_entities(0, "/force_torque_sensor_broadcaster/wrench")
+        readers = {"contact": readers["contact"]}
+        collector = peer.Collector(readers)
+        collector.start()
+        if not peer.wait_matched(writer, readers, timeout):
+            raise SystemExit("no match with ftloc within %s s" % timeout)
+        time.sleep(0.3)
+        sent_at = {}
+        base_ns = 1_767_225_600_000_000_000
+        publish_secs, behind_max = peer.publish(writer, rows, rate, base_ns, "ft_sensor_link", sent_at)
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and collector.count("contact") < sum(1 for e in expected if e["point"]):
+            time.sleep(0.05)
+        time.sleep(0.3)
+        collector.stop = True
+        collector.join()
+        contacts, summary, rc, err = peer.stop_ftloc(proc)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    latencies = []
+    for at, ps in collector.got["contact"]:
+        ns = peer.m.ns_of(ps.header.stamp)
+        if ns in sent_at:
+            latencies.append(at - sent_at[ns])
+    same = len(contacts) == len(expected) and all(
+        (c["point"] is None) == (e["point"] is None)
+        and (c["point"] is None or max(abs(a - b) for a, b in zip(c["point"], e["point"])) < 1e-9)
+        for c, e in zip(contacts, expected)
+    )
+    lat = sorted(latencies)
+    return {
+        "rate_hz": rate,
+        "samples_sent": len(rows),
+        "publisher_rate_hz": len(rows) / publish_secs,
+        "publisher_behind_max_secs": behind_max,
+        "ftloc_exit": rc,
+        "received": summary and summary["received"],
+        "lost": summary and summary["lost"],
+        "out_of_order": summary and summary["out_of_order"],
+        "samples_per_sec": summary and summary["samples_per_sec"],
+        "contacts": len(contacts),
+        "contacts_replay": len(expected),
+        "same_as_replay": same,
+        "points_received": len(latencies),
+        "latency_secs": {
+            "min": lat[0],
+            "median": statistics.median(lat),
+            "max": lat[-1],
+        }
+        if lat
+        else None,
+        "ftloc_close_to_publish_secs": summary and summary["close_to_publish_secs"],
+    }
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ftloc", required=True, help="the ftloc binary (a release build with --features ros2-live)")
+    ap.add_argument("--rates", default="1000,7000", help="comma-separated publishing rates (Hz)")
+    ap.add_argument("--seconds", type=float, default=20.0, help="length of each log (s)")
+    ap.add_argument("--timeout", type=float, default=20.0)
+    args = ap.parse_args()
+    ok, names = only_loopback()
+    if not ok:
+        raise SystemExit(
+            "bench_ros2.py: interfaces %s: run it inside a network namespace holding only lo "
+            "(unshare -n sh -c 'ip link set lo up && exec python scripts/bench_ros2.py ...')" % names
+        )
+    for rate in (float(r) for r in args.rates.split(",")):
+        print(json.dumps(run_rate(args.ftloc, rate, args.seconds, args.timeout)), flush=True)
+
+
+if __name__ == "__main__":
+    main()
