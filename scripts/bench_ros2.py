@@ -32,8 +32,15 @@ import ros2_peer as peer  # noqa: E402  (sets CYCLONEDDS_URI to loopback only)
 
 
 def only_loopback():
-    names = sorted(os.listdir("/sys/class/net"))
+    names = peer.net_interfaces()
     return names == ["lo"], names
+
+
+def process_cpu_secs(pid):
+    """User + system CPU time of a process so far (/proc/PID/stat)."""
+    with open("/proc/%d/stat" % pid) as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def run_rate(ftloc, rate, seconds, timeout):
@@ -50,7 +57,7 @@ def run_rate(ftloc, rate, seconds, timeout):
     try:
         dp, writer, readers = peer.participant_and_entities(0, "/force_torque_sensor_broadcaster/wrench")
         readers = {"contact": readers["contact"]}
-        collector = peer.Collector(readers)
+        collector = peer.Collector(readers, idle_sleep_secs=0.001)  # 1 ms resolution, leaves the GIL to the publisher
         collector.start()
         if not peer.wait_matched(writer, readers, timeout):
             raise SystemExit("no match with ftloc within %s s" % timeout)
@@ -62,6 +69,7 @@ def run_rate(ftloc, rate, seconds, timeout):
         while time.monotonic() < deadline and collector.count("contact") < sum(1 for e in expected if e["point"]):
             time.sleep(0.05)
         time.sleep(0.3)
+        cpu_secs = process_cpu_secs(proc.pid)
         collector.stop = True
         collector.join()
         contacts, summary, rc, err = peer.stop_ftloc(proc)
@@ -102,6 +110,8 @@ def run_rate(ftloc, rate, seconds, timeout):
         if lat
         else None,
         "ftloc_close_to_publish_secs": summary and summary["close_to_publish_secs"],
+        "ftloc_cpu_secs": cpu_secs,
+        "ftloc_cpu_share_while_publishing": cpu_secs / publish_secs,
     }
 
 

@@ -54,6 +54,13 @@ GROSS_ERROR_M = 1e-3  # a point this far from the truth is a transport or frame 
 UNKNOWN_VARIANCE = 1e9
 
 
+def net_interfaces():
+    """The network interfaces of this process's network namespace
+    (/proc/self/net/dev; /sys/class/net may show the host's)."""
+    with open("/proc/self/net/dev") as f:
+        return sorted(line.split(":")[0].strip() for line in f.readlines()[2:])
+
+
 def read_csv(path):
     """(t, fx, fy, fz, tx, ty, tz) rows of a wrench log CSV with a header."""
     rows = []
@@ -70,9 +77,10 @@ def read_csv(path):
 class Collector(threading.Thread):
     """Takes ftloc's messages as they arrive, with their arrival times."""
 
-    def __init__(self, readers):
+    def __init__(self, readers, idle_sleep_secs=0.0002):
         super().__init__(daemon=True)
         self.readers = readers
+        self.idle_sleep_secs = idle_sleep_secs
         self.got = {name: [] for name in readers}
         self.stop = False
         self.lock = threading.Lock()
@@ -86,7 +94,7 @@ class Collector(threading.Thread):
                     with self.lock:
                         self.got[name].append((time.perf_counter(), sample))
             if idle:
-                time.sleep(0.0002)
+                time.sleep(self.idle_sleep_secs)
 
     def count(self, name):
         with self.lock:
@@ -207,7 +215,7 @@ def main():
     ap.add_argument("--ftloc-domain", type=int, help="ROS_DOMAIN_ID for ftloc (default: --domain)")
     ap.add_argument("--timeout", type=float, default=30.0, help="seconds to wait for matching and for the contacts")
     args = ap.parse_args()
-    names = sorted(os.listdir("/sys/class/net"))
+    names = net_interfaces()
     if names != ["lo"]:
         print(json.dumps({"setup": "interfaces %s: run inside a network namespace holding only lo" % names}))
         sys.exit(3)

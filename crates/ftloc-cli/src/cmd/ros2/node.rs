@@ -223,22 +223,33 @@ impl Sink for RosSink {
     }
 }
 
-/// Sequence checks per publisher.
-#[derive(Default)]
-struct Counters {
+/// Sequence checks per publisher (`K`: the publisher's id).
+struct Counters<K> {
     received: u64,
     lost: u64,
     out_of_order: u64,
     duplicates: u64,
     malformed: u64,
     read_errors: u64,
-    publishers: HashMap<Gid, i64>,
+    publishers: HashMap<K, i64>,
 }
 
-impl Counters {
+impl<K: std::hash::Hash + Eq + Copy> Counters<K> {
+    fn new() -> Self {
+        Self {
+            received: 0,
+            lost: 0,
+            out_of_order: 0,
+            duplicates: 0,
+            malformed: 0,
+            read_errors: 0,
+            publishers: HashMap::new(),
+        }
+    }
+
     /// Counts a message by its writer's sequence number; false when it
     /// repeats or precedes one already seen (then it is dropped).
-    fn sequence(&mut self, publisher: Gid, sequence: i64) -> bool {
+    fn sequence(&mut self, publisher: K, sequence: i64) -> bool {
         match self.publishers.insert(publisher, sequence) {
             None => true,
             Some(last) if sequence > last => {
@@ -335,7 +346,7 @@ pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
         publish_errors: 0,
         close_latency: (0, 0.0, 0.0),
     };
-    let mut counters = Counters::default();
+    let mut counters: Counters<Gid> = Counters::new();
     let mut first_ns: Option<i64> = None;
     let mut last_ns = i64::MIN;
     let mut frame_changes = 0u64;
@@ -425,6 +436,8 @@ pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
             }
         }
     }
+    // Contacts still open are closed now, not by a message.
+    sink.arrived = Instant::now();
     pipeline.finish(&mut sink)?;
     let elapsed = started.elapsed().as_secs_f64();
     let streaming_secs = first_arrival.map_or(0.0, |t| t.elapsed().as_secs_f64());
@@ -460,4 +473,24 @@ pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
         "discovery": settings.range,
         "source": format!("ros2://{topic}"),
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sequence_numbers_count_loss_duplicates_and_reordering_per_publisher() {
+        let mut c: Counters<u8> = Counters::new();
+        assert!(c.sequence(1, 1));
+        assert!(c.sequence(1, 2));
+        assert!(c.sequence(1, 5)); // 3 and 4 lost
+        assert!(!c.sequence(1, 5)); // a duplicate
+        assert!(!c.sequence(1, 4)); // late: dropped, not un-lost
+        assert!(c.sequence(2, 100)); // another publisher starts anywhere
+        assert!(c.sequence(2, 101));
+        assert!(c.sequence(1, 6));
+        assert_eq!((c.lost, c.duplicates, c.out_of_order), (2, 1, 1));
+        assert_eq!(c.publishers.len(), 2);
+    }
 }
