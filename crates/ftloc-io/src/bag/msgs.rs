@@ -494,6 +494,38 @@ mod tests {
     use super::super::cdr::Encapsulation;
     use super::*;
 
+    /// The layout of a PoseWithCovarianceStamped, offset by offset (after
+    /// the header: 7 doubles of pose, 36 of covariance).
+    #[test]
+    fn point_with_covariance_layout() {
+        let cov = [[1e-8, 2e-9, 3e-9], [2e-9, 4e-8, 5e-9], [3e-9, 5e-9, 9e-8]];
+        let m = encode_point_with_covariance(
+            CdrWriter::new(Encapsulation::CDR_LE),
+            Time { sec: 7, nanosec: 9 },
+            "ft",
+            [0.1, 0.2, 0.3],
+            cov,
+        );
+        // 4 header + 8 stamp + 4 len + "ft\0" + 1 pad = 20 bytes, then doubles at body offset 16.
+        let doubles: Vec<f64> = m[20..]
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        assert_eq!(doubles.len(), 7 + 36);
+        assert_eq!(doubles[..7], [0.1, 0.2, 0.3, 0.0, 0.0, 0.0, 1.0]);
+        let c = &doubles[7..];
+        for i in 0..6 {
+            for j in 0..6 {
+                let want = match (i, j) {
+                    (i, j) if i < 3 && j < 3 => cov[i][j],
+                    (i, j) if i == j => UNKNOWN_VARIANCE,
+                    _ => 0.0,
+                };
+                assert_eq!(c[i * 6 + j], want, "({i}, {j})");
+            }
+        }
+    }
+
     /// A WrenchStamped crafted byte by byte in big-endian CDR (independent of
     /// the encoder): stamp 12 s + 345 ns, frame "ft", force (1, -2, 3.5),
     /// torque (0.25, 0, -1e-3).
