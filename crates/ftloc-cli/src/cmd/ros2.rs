@@ -24,6 +24,7 @@ use anyhow::bail;
 use super::stream::{EstimatorArgs, LiveFormat};
 
 /// The topic `force_torque_sensor_broadcaster` (ros2_control) publishes on.
+#[cfg_attr(not(feature = "ros2-live"), allow(dead_code))]
 pub const DEFAULT_WRENCH_TOPIC: &str = "/force_torque_sensor_broadcaster/wrench";
 
 /// Arguments of `ftloc ros2`.

@@ -292,7 +292,8 @@ pub struct ViewState {
     pub running_point: Option<Vector3<f64>>,
     /// Its 1-sigma uncertainty (m).
     pub running_std: Option<Vector3<f64>>,
-    /// Its covariance (m²).
+    /// Its covariance (m²; published by `ftloc ros2`).
+    #[cfg_attr(not(feature = "ros2-live"), allow(dead_code))]
     pub running_covariance: Option<Matrix3<f64>>,
     /// Contacts so far.
     pub contacts: u64,

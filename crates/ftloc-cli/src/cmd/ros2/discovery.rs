@@ -129,6 +129,7 @@ pub fn check_node_name(name: &str) -> anyhow::Result<()> {
 
 /// The ROS 2 topic of a DDS topic name (`rt/a/b` → `/a/b`), or `None` for
 /// a DDS topic that is no ROS 2 topic (services, DDS built-ins).
+#[cfg_attr(not(feature = "ros2-live"), allow(dead_code))]
 pub fn ros_topic_of_dds(dds_name: &str) -> Option<String> {
     dds_name.strip_prefix("rt/").map(|rest| format!("/{rest}"))
 }
