@@ -21,6 +21,8 @@ simulate`) as geometry_msgs/msg/WrenchStamped at its own rate with stamps
   swapped axis, a wrong frame or unit moves a point by centimetres); the
   Mahalanobis d² under the reported covariance is reported, not checked
   (the estimator's calibration is tested without DDS, in live_sequences.rs);
+* the running estimates on /ftloc/running/contact_pose: some, each
+  stamped inside a contact, at most 10 per second of wall time;
 * the summary line: everything received, no loss, the SIGINT seen.
 
 Prints one JSON report on stdout; exit 0 when every check passes, 1 with
@@ -115,6 +117,9 @@ def participant_and_entities(domain_id, wrench_topic):
         "contact": DataReader(dp, Topic(dp, m.dds_topic("/ftloc/contact"), m.PointStamped), qos=out_qos),
         "pose": DataReader(dp, Topic(dp, m.dds_topic("/ftloc/contact_pose"), m.PoseWithCovarianceStamped), qos=out_qos),
         "markers": DataReader(dp, Topic(dp, m.dds_topic("/ftloc/markers"), m.MarkerArray), qos=out_qos),
+        "running": DataReader(
+            dp, Topic(dp, m.dds_topic("/ftloc/running/contact_pose"), m.PoseWithCovarianceStamped), qos=out_qos
+        ),
     }
     return dp, writer, readers
 
@@ -356,6 +361,23 @@ def run_checks(args, rows, expected, proc, report, check, failures):
                       "contact %d: ellipsoid %s against trace %s" % (k, (s.x, s.y, s.z), tr))
             if "label" in ns:
                 check(ns["label"].text.startswith("contact %d " % k), "contact %d: label %r" % (k, ns["label"].text))
+    # Running estimates: only inside a contact, at most --running-rate (10 Hz) of wall time.
+    running = got["running"]
+    report["running_estimates"] = len(running)
+    check(len(running) > 0, "no running estimate on /ftloc/running/contact_pose")
+    spans = [(args.base_ns + round(c["t_start"] * 1e9), args.base_ns + round(c["t_end"] * 1e9)) for c in contacts]
+    for at, pw in running:
+        ns = m.ns_of(pw.header.stamp)
+        check(any(a <= ns <= b for a, b in spans), "running estimate stamped %d outside every contact" % ns)
+        check(pw.header.frame_id == args.frame_id, "running estimate frame %r" % pw.header.frame_id)
+    # At most 10 a second of wall time (the rate limit); the log is played in
+    # real time, so a contact of d seconds gets at most 10 d + 1 of them (+1
+    # for the jitter of the sample that triggers each).
+    for (a, b), c in zip(spans, contacts):
+        n = sum(1 for _, pw in running if a <= m.ns_of(pw.header.stamp) <= b)
+        log_rate = (len(rows) - 1) / (rows[-1][0] - rows[0][0])
+        limit = 10 * (c["t_end"] - c["t_start"]) * log_rate / args.rate + 2
+        check(n <= limit, "%d running estimates in a contact of %.3f s (at most %.0f)" % (n, c["t_end"] - c["t_start"], limit))
     report["contacts"] = per_contact
     if latencies:
         report["latency_secs"] = {"min": min(latencies), "max": max(latencies), "mean": sum(latencies) / len(latencies)}
