@@ -12,12 +12,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-
-mod cmd;
-mod exit;
-mod interrupt;
-mod report;
-mod text_table;
+use ftloc_cli::{cmd, exit};
 
 /// Locate contacts on a robot's end-effector from six-axis force/torque data.
 #[derive(Debug, Parser)]
@@ -83,17 +78,7 @@ fn usage_error(err: clap::Error) -> ExitCode {
             ExitCode::from(2)
         }
         _ => {
-            // clap's message without its usage block, joined on one line.
-            let text = err.to_string();
-            let message = text
-                .lines()
-                .map(str::trim)
-                .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
-                .filter(|l| !l.is_empty())
-                .collect::<Vec<_>>()
-                .join(" ");
-            let message = message.trim_start_matches("error: ");
-            eprintln!("ftloc: error: {message}; see `ftloc --help` or `ftloc COMMAND --help`");
+            eprintln!("ftloc: error: {}", exit::usage_message(&err));
             ExitCode::from(2)
         }
     }

@@ -82,6 +82,9 @@ pub enum LogError {
         place: Place,
         /// The operating system's reason.
         reason: String,
+        /// The operating system's error kind (`NotFound`, `PermissionDenied`,
+        /// `IsADirectory`, ...), for callers that map it to their own errors.
+        kind: std::io::ErrorKind,
     },
     /// Reading failed in the middle of the file.
     #[error("{place}: read failed: {reason}; check that the file is complete and readable")]

@@ -301,6 +301,7 @@ pub fn read_payload(path: impl AsRef<Path>) -> Result<Payload, LogError> {
     let text = std::fs::read(path).map_err(|e| LogError::Open {
         place: Place::file(name.clone()),
         reason: e.to_string(),
+        kind: e.kind(),
     })?;
     let text = std::str::from_utf8(&text).map_err(|_| LogError::NotUtf8 {
         place: Place::file(name.clone()),

@@ -20,8 +20,8 @@ use std::io::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use ftloc_core::payload::{StaticPose, StaticPoseConfig, StaticPoseFinder, calibrate};
-use ftloc_io::payload_json::CalibrationJson;
+use ftloc_core::payload::{self, StaticPose, StaticPoseConfig, StaticPoseFinder};
+use ftloc_io::payload_json::{CalibrationJson, MotionCalibrationJson};
 use nalgebra::Vector3;
 
 use super::locate::input::{self, InputArgs, parse_positive};
@@ -71,8 +71,77 @@ pub struct CalibrateArgs {
     pub input: InputArgs,
 }
 
+/// The checked settings of `ftloc calibrate`'s flags.
+#[derive(Debug, Clone, Copy)]
+pub struct CalibrateSettings {
+    /// Gravity in the world frame (m/s²).
+    pub gravity_world: Vector3<f64>,
+    /// `--format table` instead of json.
+    pub table: bool,
+    /// How the static poses are found.
+    pub poses: StaticPoseConfig,
+    /// `--from`: `None` for auto, `Some(true)` for free motion.
+    pub free_motion: Option<bool>,
+    /// `--motion-window-secs`.
+    pub window_secs: f64,
+}
+
+/// What a calibration found: the JSON object `--format json` prints, and
+/// the report `--format table` prints.
+#[derive(Debug, Clone)]
+pub enum Calibration {
+    /// From static poses.
+    StaticPoses {
+        /// The payload JSON with its `fit`.
+        json: CalibrationJson,
+        /// The report for people.
+        table: String,
+    },
+    /// From free motion (IMU or pose).
+    FreeMotion {
+        /// The payload JSON with its `fit`.
+        json: MotionCalibrationJson,
+        /// The report for people.
+        table: String,
+    },
+}
+
+impl Calibration {
+    /// The JSON object on one line (the same values as the pretty output).
+    ///
+    /// # Errors
+    /// Only if serialisation fails (it does not for these types).
+    pub fn json_string(&self) -> serde_json::Result<String> {
+        match self {
+            Self::StaticPoses { json, .. } => serde_json::to_string(json),
+            Self::FreeMotion { json, .. } => serde_json::to_string(json),
+        }
+    }
+
+    /// Prints the table or the pretty JSON on stdout; a closed pipe is no error.
+    ///
+    /// # Errors
+    /// An output that cannot be written ([`RuntimeFailure`]).
+    pub fn print(&self, table: bool) -> anyhow::Result<()> {
+        match self {
+            Self::StaticPoses { json, table: text } => print_result(json, table.then(|| text.clone())),
+            Self::FreeMotion { json, table: text } => print_result(json, table.then(|| text.clone())),
+        }
+    }
+}
+
 /// Runs the command.
 pub fn run(args: CalibrateArgs) -> anyhow::Result<()> {
+    let settings = settings(&args)?;
+    let source = input::open(&args.file, &args.input)?;
+    calibrate(&settings, source, &mut |w| input::print_warnings(w))?.print(settings.table)
+}
+
+/// The checked settings of the flags.
+///
+/// # Errors
+/// A flag whose value is not valid, naming it and the fix.
+pub fn settings(args: &CalibrateArgs) -> anyhow::Result<CalibrateSettings> {
     let gravity_world = parse_vector3(&args.gravity, "--gravity")?;
     if gravity_world.norm() <= 0.0 {
         anyhow::bail!(
@@ -132,7 +201,34 @@ pub fn run(args: CalibrateArgs) -> anyhow::Result<()> {
         "--motion-window-secs",
         "a duration in seconds",
     )?;
-    let mut source = input::open(&args.file, &args.input)?;
+    Ok(CalibrateSettings {
+        gravity_world,
+        table,
+        poses: config,
+        free_motion,
+        window_secs,
+    })
+}
+
+/// Identifies the payload from `source`: free motion or static poses as
+/// `settings` and the log's columns say. `on_warning` gets the reader's
+/// warnings once the log is read (before a failed fit's error).
+///
+/// # Errors
+/// A log that cannot be read, lacks the columns a calibration needs, or
+/// cannot determine the payload.
+pub fn calibrate(
+    settings: &CalibrateSettings,
+    mut source: input::Input<'_>,
+    on_warning: &mut dyn FnMut(&[String]),
+) -> anyhow::Result<Calibration> {
+    let CalibrateSettings {
+        gravity_world,
+        poses: config,
+        free_motion,
+        window_secs,
+        ..
+    } = *settings;
     let name = source.name();
     let motion = source.motion();
     let has_motion = motion.imu || motion.pose;
@@ -140,8 +236,10 @@ pub fn run(args: CalibrateArgs) -> anyhow::Result<()> {
         Some(true) if !has_motion => anyhow::bail!(
             "{name}: --from free-motion needs motion data, and the log has no IMU columns (ax,ay,az with              wx,wy,wz) nor a pose (px,py,pz with qw,qx,qy,qz); add them, or calibrate from static poses"
         ),
-        Some(true) => return super::calibrate_motion::run(source, gravity_world, window_secs, table),
-        None if has_motion => return super::calibrate_motion::run(source, gravity_world, window_secs, table),
+        Some(true) => return super::calibrate_motion::calibrate(source, gravity_world, window_secs, on_warning),
+        None if has_motion => {
+            return super::calibrate_motion::calibrate(source, gravity_world, window_secs, on_warning);
+        }
         _ => {}
     }
     if !source.has_orientation() {
@@ -157,10 +255,10 @@ pub fn run(args: CalibrateArgs) -> anyhow::Result<()> {
         poses.extend(finder.push(&sample?));
     }
     poses.extend(finder.finish());
-    input::print_warnings(&source.warnings());
+    on_warning(&source.warnings());
 
     let short = finder.short_stretches();
-    let fit = calibrate(&poses, gravity_world).map_err(|e| {
+    let fit = payload::calibrate(&poses, gravity_world).map_err(|e| {
         anyhow::anyhow!(
             "{name}: cannot identify the payload from {} static pose(s): {e}{}",
             poses.len(),
@@ -168,7 +266,8 @@ pub fn run(args: CalibrateArgs) -> anyhow::Result<()> {
         )
     })?;
     let json = CalibrationJson::from(&fit);
-    print_result(&json, table.then(|| report(&name, &json, &poses)))
+    let table = report(&name, &json, &poses);
+    Ok(Calibration::StaticPoses { json, table })
 }
 
 /// Prints `table` when given, else `json` (pretty, one trailing newline); a

@@ -28,9 +28,18 @@ use super::locate::input::Input;
 /// Samples held back for the noise estimate (2 s at 1 kHz).
 pub const NOISE_SAMPLES: usize = 2048;
 
-/// Identifies the payload from the free motion in `source` and prints it
-/// (`table`: a report for people; otherwise the JSON).
-pub fn run(mut source: Input, gravity_world: Vector3<f64>, window_secs: f64, table: bool) -> anyhow::Result<()> {
+/// Identifies the payload from the free motion in `source`; `on_warning`
+/// gets the reader's warnings once the log is read.
+///
+/// # Errors
+/// A log that cannot be read, a sample without the motion data, a motion
+/// that cannot determine the payload.
+pub fn calibrate(
+    mut source: Input<'_>,
+    gravity_world: Vector3<f64>,
+    window_secs: f64,
+    on_warning: &mut dyn FnMut(&[String]),
+) -> anyhow::Result<super::calibrate::Calibration> {
     let name = source.name();
     let motion = source.motion();
     let mut head: Vec<Sample> = Vec::with_capacity(NOISE_SAMPLES);
@@ -92,7 +101,7 @@ pub fn run(mut source: Input, gravity_world: Vector3<f64>, window_secs: f64, tab
     while let Some((s, k)) = tracker.flush_next() {
         fit.push(&s.wrench, &k);
     }
-    super::locate::input::print_warnings(&source.warnings());
+    on_warning(&source.warnings());
     let used = tracker.source().map_or("none", |s| s.as_str());
     let result = fit.finish().map_err(|e| {
         anyhow::anyhow!(
@@ -101,7 +110,8 @@ pub fn run(mut source: Input, gravity_world: Vector3<f64>, window_secs: f64, tab
         )
     })?;
     let json = MotionCalibrationJson::new(&result, used);
-    super::calibrate::print_result(&json, table.then(|| report(&name, &json)))
+    let table = report(&name, &json);
+    Ok(super::calibrate::Calibration::FreeMotion { json, table })
 }
 
 /// The report of `--format table`.

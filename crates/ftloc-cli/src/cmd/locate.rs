@@ -14,6 +14,7 @@ use ftloc_core::pipeline::{ContactLocator, ContactResult, LocateConfig, Method};
 use ftloc_io::contact_json::{ContactJson, LocateJson, LogJson, NoiseJson};
 use nalgebra::Vector3;
 
+pub mod arrays;
 pub mod flags;
 pub mod input;
 pub mod output;
@@ -89,14 +90,54 @@ pub struct LocateArgs {
     pub input: InputArgs,
 }
 
+/// What a locate run found: the JSON object of `--format json` and what the
+/// table adds to it.
+#[derive(Debug, Clone)]
+pub struct LocateReport {
+    /// The object `--format json` prints (its `warnings` included).
+    pub json: LocateJson,
+    /// Where the times and the motion came from, for the table's first lines.
+    pub summary: RunSummary,
+    /// The warnings, one line each, as they are printed on stderr.
+    pub warnings: Vec<String>,
+}
+
 /// Runs the command.
 pub fn run(args: LocateArgs) -> anyhow::Result<()> {
     let format: Format = args.format.parse()?;
-    let config = config_from_args(&args)?;
-    let start_time_ns = match &args.start_time {
-        Some(t) => Some(crate::cmd::start_time::parse(t, "--start-time")?),
-        None => None,
-    };
+    let report = locate_file(&args)?;
+    input::print_warnings(&report.warnings);
+    write_mcap(&args, &report, &mut |w| input::print_warnings(&[w]))?;
+    let mut out = std::io::stdout().lock();
+    match output::write(&mut out, format, &report.json, &report.summary).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(RuntimeFailure(format!("cannot write the output: {e}")).into()),
+    }
+}
+
+/// `ftloc locate FILE` without its output: checks the flags, reads the log
+/// (CSV or bag), locates every contact and builds the JSON object. Prints
+/// nothing; `--format` and `--out` are left to the caller ([`run`],
+/// [`write_mcap`]).
+///
+/// # Errors
+/// Bad flags, an unreadable or malformed log, settings the pipeline refuses:
+/// the CLI's one-line messages ([`crate::exit::one_line`]).
+pub fn locate_file(args: &LocateArgs) -> anyhow::Result<LocateReport> {
+    locate_file_with(args, config_from_args(args)?)
+}
+
+/// [`locate_file`] with settings already made from `args` by
+/// [`config_from_args`] (and changed: the Python module gives a payload
+/// from a dict).
+///
+/// # Errors
+/// As [`locate_file`].
+pub fn locate_file_with(args: &LocateArgs, config: LocateConfig) -> anyhow::Result<LocateReport> {
+    if let Some(t) = &args.start_time {
+        crate::cmd::start_time::parse(t, "--start-time")?;
+    }
     if input::is_stdin(&args.file) && args.out.is_some() {
         anyhow::bail!(
             "{}: --out reads the log a second time, which standard input cannot give; save the log to a file and pass its path",
@@ -104,7 +145,67 @@ pub fn run(args: LocateArgs) -> anyhow::Result<()> {
         );
     }
     let truth_file = args.truth.as_deref().map(truth::read).transpose()?;
-    let mut source = input::open(&args.file, &args.input)?;
+    let source = input::open(&args.file, &args.input)?;
+    let mut report = locate(source, config, &args.input.torque_unit)?;
+    if let Some(t) = &truth_file {
+        report.warnings.extend(truth_unit_warnings(t, &args.input, &args.truth));
+        report.json.warnings = Some(report.warnings.iter().map(|w| w.replace('\n', " ")).collect());
+    }
+    if let (Some(t), Some(path)) = (&truth_file, &args.truth) {
+        report.json.truth = Some(truth::compare(&path.display().to_string(), t, &report.json.contacts));
+    }
+    Ok(report)
+}
+
+/// With `--out FILE.mcap`: writes the MCAP of `report`'s contacts beside the
+/// log's wrenches; `on_warning` gets the warning about its clock, before the
+/// file is written, when the log's times are not wall-clock times and
+/// `--start-time` is not given.
+///
+/// # Errors
+/// A bad `--start-time`, a log that cannot be read again, an MCAP that
+/// cannot be written.
+pub fn write_mcap(args: &LocateArgs, report: &LocateReport, on_warning: &mut dyn FnMut(String)) -> anyhow::Result<()> {
+    let Some(mcap) = &args.out else {
+        return Ok(());
+    };
+    let start_time_ns = match &args.start_time {
+        Some(t) => Some(crate::cmd::start_time::parse(t, "--start-time")?),
+        None => None,
+    };
+    let log = report.json.log.as_ref();
+    let samples = log.map_or(0, |l| l.samples);
+    let first_secs = log.and_then(|l| l.t_first).unwrap_or(f64::NAN);
+    if start_time_ns.is_none() && samples > 0 && first_secs < SECS_2000_01_01 {
+        on_warning(format!(
+            "{}: the log's times start at {first_secs} s, so the MCAP's times are in {}; give --start-time \
+             (e.g. --start-time 2026-01-01T00:00:00Z) to place its first sample at a wall-clock time",
+            mcap.display(),
+            if first_secs < 31_536_000.0 {
+                "1970"
+            } else {
+                "the last century"
+            }
+        ));
+    }
+    crate::cmd::convert::write_locate_mcap(
+        &args.file,
+        &args.input,
+        &report.json.contacts,
+        mcap,
+        &report.json.frame,
+        start_time_ns,
+    )
+}
+
+/// Locates every contact in `source` with `config`: one streaming pass
+/// through [`ContactLocator`], then the JSON object (`log`, `noise`,
+/// `warnings`, the contacts in time order). `torque_unit` is the unit the
+/// torques were read in, named in the warning about implausibly far points.
+///
+/// # Errors
+/// A sample the reader or the pipeline refuses, named by its place.
+pub fn locate(mut source: input::Input<'_>, config: LocateConfig, torque_unit: &str) -> anyhow::Result<LocateReport> {
     let name = source.name();
     let motion = source.motion();
     if config.payload.is_some() && !source.has_orientation() && !motion.imu {
@@ -148,37 +249,18 @@ pub fn run(args: LocateArgs) -> anyhow::Result<()> {
              `ftloc calibrate` on a log of free motion with rotation identifies the inertia"
         ));
     }
-    warnings.extend(unit_warnings(&results, &args.input.torque_unit, &name));
+    warnings.extend(unit_warnings(&results, torque_unit, &name));
     warnings.extend(locator.warnings().iter().map(|w| format!("{name}: {w}")));
-    if let Some(t) = &truth_file {
-        warnings.extend(truth_unit_warnings(t, &args.input, &args.truth));
-    }
-    input::print_warnings(&warnings);
 
     results.sort_by(|a, b| a.t_start.total_cmp(&b.t_start));
     let contacts: Vec<ContactJson> = results.iter().map(ContactJson::from_result).collect();
     // A bag's header.frame_id when all its messages share one.
     let frame = source.frame_id().unwrap_or_else(|| "sensor".into());
-    if let Some(mcap) = &args.out {
-        if start_time_ns.is_none() && samples > 0 && first_secs < SECS_2000_01_01 {
-            input::print_warnings(&[format!(
-                "{}: the log's times start at {first_secs} s, so the MCAP's times are in {}; give --start-time \
-                 (e.g. --start-time 2026-01-01T00:00:00Z) to place its first sample at a wall-clock time",
-                mcap.display(),
-                if first_secs < 31_536_000.0 {
-                    "1970"
-                } else {
-                    "the last century"
-                }
-            )]);
-        }
-        crate::cmd::convert::write_locate_mcap(&args.file, &args.input, &contacts, mcap, &frame, start_time_ns)?;
-    }
     let description = source.description();
     let mut result = LocateJson::new(config.method.as_str(), contacts);
     result.ftloc_version = Some(env!("CARGO_PKG_VERSION").to_owned());
     result.log = Some(LogJson {
-        file: input::display_name(&args.file),
+        file: name,
         format: description.format.clone(),
         header: description.header.clone(),
         delimiter: description.delimiter.clone(),
@@ -200,19 +282,14 @@ pub fn run(args: LocateArgs) -> anyhow::Result<()> {
     });
     result.frame = frame;
     result.warnings = Some(warnings.iter().map(|w| w.replace('\n', " ")).collect());
-    if let (Some(t), Some(path)) = (&truth_file, &args.truth) {
-        result.truth = Some(truth::compare(&path.display().to_string(), t, &result.contacts));
-    }
-    let summary = RunSummary {
-        time: description.time,
-        motion: description.motion_sources,
-    };
-    let mut out = std::io::stdout().lock();
-    match output::write(&mut out, format, &result, &summary).and_then(|()| out.flush()) {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        Err(e) => Err(RuntimeFailure(format!("cannot write the output: {e}")).into()),
-    }
+    Ok(LocateReport {
+        json: result,
+        summary: RunSummary {
+            time: description.time,
+            motion: description.motion_sources,
+        },
+        warnings,
+    })
 }
 
 /// 2000-01-01T00:00:00Z in Unix seconds: log times before it are not wall-clock times.
@@ -263,7 +340,12 @@ fn unit_warnings(results: &[ContactResult], torque_unit: &str, name: &str) -> Op
     })
 }
 
-fn config_from_args(args: &LocateArgs) -> anyhow::Result<LocateConfig> {
+/// The checked pipeline settings of the flags (method, payload file, noise,
+/// filter, event thresholds).
+///
+/// # Errors
+/// A flag's value that is not valid, naming the flag and the fix.
+pub fn config_from_args(args: &LocateArgs) -> anyhow::Result<LocateConfig> {
     let mut config = LocateConfig::default();
     if let Some(m) = &args.method {
         config.method = m

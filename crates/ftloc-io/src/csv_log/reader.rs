@@ -158,11 +158,13 @@ impl CsvLogReader<File> {
             return Err(LogError::Open {
                 place: Place::file(name),
                 reason: "it is a directory, not a CSV file".into(),
+                kind: std::io::ErrorKind::IsADirectory,
             });
         }
         let file = File::open(path).map_err(|e| LogError::Open {
             place: Place::file(name.clone()),
             reason: e.to_string(),
+            kind: e.kind(),
         })?;
         Self::from_reader(name, file, options)
     }

@@ -5,6 +5,8 @@
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
+use super::arrays::{ARRAYS_NAME, ArrayInput};
+use crate::exit::FileError;
 use anyhow::Context as _;
 use ftloc_core::Sample;
 use ftloc_io::bag::{BagOptions, MotionTopic};
@@ -190,11 +192,13 @@ pub fn parse_positive(text: &str, flag: &str, what: &str) -> anyhow::Result<f64>
 }
 
 /// An open log, read sample by sample.
-pub enum Input {
+pub enum Input<'a> {
     /// A CSV wrench log (a file or standard input).
     Csv(Box<CsvLogReader<Box<dyn Read>>>),
     /// A ROS 2 bag.
     Bag(BagInput),
+    /// Columns already in memory (the Python module's arrays).
+    Arrays(Box<ArrayInput<'a>>),
 }
 
 /// A ROS 2 bag being read (see [`open`]).
@@ -220,7 +224,7 @@ pub fn is_stdin(path: &Path) -> bool {
 
 /// Opens `path`: standard input for `-` (a CSV log), a ROS 2 bag when
 /// [`is_bag`], else a CSV wrench log (plain, gzip or zstd).
-pub fn open(path: &Path, args: &InputArgs) -> anyhow::Result<Input> {
+pub fn open(path: &Path, args: &InputArgs) -> anyhow::Result<Input<'static>> {
     let csv = args.csv_options()?;
     if !is_stdin(path) && is_bag(path) {
         return open_bag(path, args).map(Input::Bag);
@@ -243,10 +247,16 @@ pub fn open(path: &Path, args: &InputArgs) -> anyhow::Result<Input> {
         if path.is_dir() {
             // A folder without metadata.yaml is caught by the bag reader; this is
             // only reached without the ros2 feature.
-            anyhow::bail!("{name}: cannot open: it is a directory, not a CSV file; check the path");
+            return Err(FileError {
+                kind: std::io::ErrorKind::IsADirectory,
+                message: format!("{name}: cannot open: it is a directory, not a CSV file; check the path"),
+            }
+            .into());
         }
-        let file = std::fs::File::open(path)
-            .map_err(|e| anyhow::anyhow!("{name}: cannot open: {e}; check the path and that the file is readable"))?;
+        let file = std::fs::File::open(path).map_err(|e| FileError {
+            kind: e.kind(),
+            message: format!("{name}: cannot open: {e}; check the path and that the file is readable"),
+        })?;
         let file: Box<dyn Read> = Box::new(file);
         CsvLogReader::from_reader(name, file, &csv)?
     };
@@ -274,7 +284,14 @@ fn open_bag(path: &Path, args: &InputArgs) -> anyhow::Result<BagInput> {
         );
     }
     let options = args.bag_options();
-    let samples = ftloc_io::bag::open(path, &options).map_err(|e| anyhow::anyhow!(one_line(&e)))?;
+    let samples = ftloc_io::bag::open(path, &options).map_err(|e| match &e {
+        // The kind kept for callers that tell a missing file from bad data.
+        ftloc_io::bag::BagError::Io { error, .. } => anyhow::Error::new(FileError {
+            kind: error.kind(),
+            message: one_line(&e),
+        }),
+        _ => anyhow::anyhow!(one_line(&e)),
+    })?;
     Ok(BagInput {
         path: path.to_path_buf(),
         samples: Box::new(samples),
@@ -298,12 +315,13 @@ fn one_line(error: &dyn std::error::Error) -> String {
     line.replace('\n', " ")
 }
 
-impl Input {
+impl Input<'_> {
     /// The input's name for messages.
     pub fn name(&self) -> String {
         match self {
             Self::Csv(r) => r.path().to_owned(),
             Self::Bag(b) => b.path.display().to_string(),
+            Self::Arrays(_) => ARRAYS_NAME.to_owned(),
         }
     }
 
@@ -312,6 +330,7 @@ impl Input {
         match self {
             Self::Csv(r) => r.has_orientation(),
             Self::Bag(b) => b.samples.has_orientation(),
+            Self::Arrays(a) => a.has_orientation(),
         }
     }
 
@@ -320,6 +339,7 @@ impl Input {
         match self {
             Self::Csv(r) => r.motion(),
             Self::Bag(b) => b.samples.motion(),
+            Self::Arrays(a) => a.motion(),
         }
     }
 
@@ -328,6 +348,7 @@ impl Input {
         match self {
             Self::Csv(_) => "the log has no qw,qx,qy,qz columns",
             Self::Bag(_) => "no orientation topic was given (nor a pose topic or /tf frames)",
+            Self::Arrays(_) => "no orientation was given",
         }
     }
 
@@ -338,6 +359,7 @@ impl Input {
             Self::Bag(_) => {
                 "give --orientation-topic NAME (a PoseStamped or Imu topic), --pose-topic NAME, or the /tf chain with --world-frame NAME --sensor-frame NAME"
             }
+            Self::Arrays(_) => "give the orientation (qw, qx, qy, qz of world_from_sensor per sample)",
         }
     }
 
@@ -346,6 +368,7 @@ impl Input {
         match self {
             Self::Csv(r) => format!("{}:{}", r.path(), r.line()),
             Self::Bag(b) => b.path.display().to_string(),
+            Self::Arrays(a) => format!("{ARRAYS_NAME} row {}", a.row()),
         }
     }
 
@@ -354,7 +377,7 @@ impl Input {
     /// empty frame ids). Complete once the input is read to its end.
     pub fn frame_id(&self) -> Option<String> {
         match self {
-            Self::Csv(_) => None,
+            Self::Csv(_) | Self::Arrays(_) => None,
             Self::Bag(b) => b.samples.frame_id().map(str::to_owned),
         }
     }
@@ -406,6 +429,25 @@ impl Input {
                     sources
                 },
             },
+            Self::Arrays(a) => InputDescription {
+                format: "arrays".to_owned(),
+                time: "the array t (s)".to_owned(),
+                time_column: Some("t".to_owned()),
+                time_unit: Some("s"),
+                delimiter: None,
+                header: None,
+                motion,
+                motion_sources: {
+                    let mut sources = Vec::new();
+                    if a.motion().imu {
+                        sources.push("IMU: arrays accel (m/s2), gyro (rad/s)".to_owned());
+                    }
+                    if a.motion().pose {
+                        sources.push("pose: arrays position (m), orientation".to_owned());
+                    }
+                    sources
+                },
+            },
         }
     }
 
@@ -414,6 +456,7 @@ impl Input {
         match self {
             Self::Csv(r) => r.warnings().to_vec(),
             Self::Bag(b) => b.samples.warnings(),
+            Self::Arrays(_) => Vec::new(),
         }
     }
 }
@@ -460,13 +503,14 @@ pub struct InputDescription {
     pub motion_sources: Vec<String>,
 }
 
-impl Iterator for Input {
+impl Iterator for Input<'_> {
     type Item = anyhow::Result<Sample>;
 
     fn next(&mut self) -> Option<Self::Item> {
         match self {
             Self::Csv(r) => r.next().map(|s| s.map_err(anyhow::Error::from)),
             Self::Bag(b) => b.samples.next().map(|s| s.map_err(|e| anyhow::anyhow!(one_line(&e)))),
+            Self::Arrays(a) => a.next(),
         }
     }
 }

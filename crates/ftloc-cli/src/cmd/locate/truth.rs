@@ -60,8 +60,10 @@ pub struct TruthFile {
 /// Reads a truth file, with one-line errors naming it.
 pub fn read(path: &Path) -> anyhow::Result<TruthFile> {
     let name = path.display();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| anyhow::anyhow!("{name}: cannot read the truth file: {e}; check the --truth path"))?;
+    let text = std::fs::read_to_string(path).map_err(|e| crate::exit::FileError {
+        kind: e.kind(),
+        message: format!("{name}: cannot read the truth file: {e}; check the --truth path"),
+    })?;
     let value: Value = serde_json::from_str(&text).map_err(|e| {
         anyhow::anyhow!(
             "{name}:{}: not JSON ({e}); --truth takes the truth.json that `ftloc simulate` writes",
