@@ -26,6 +26,9 @@ pub struct ArrayLog<'a> {
     pub gyro: Option<&'a [f64]>,
 }
 
+/// A quaternion norm this close to 1 is unit up to rounding (a few ulps).
+const UNIT_NORM_ROUNDING: f64 = 4.0 * f64::EPSILON;
+
 /// The name an in-memory log goes by in messages and in the JSON's `log.file`.
 pub const ARRAYS_NAME: &str = "<arrays>";
 
@@ -146,7 +149,15 @@ impl<'a> ArrayInput<'a> {
                          the unit quaternion qw, qx, qy, qz of world_from_sensor"
                     );
                 }
-                Some(UnitQuaternion::from_quaternion(quaternion))
+                // A quaternion that is unit to rounding (read_log's output:
+                // normalised once already) is kept as it is, so that it
+                // locates exactly as the file it was read from; normalising
+                // again could move its last bits.
+                Some(if (norm - 1.0).abs() <= UNIT_NORM_ROUNDING {
+                    UnitQuaternion::new_unchecked(quaternion)
+                } else {
+                    UnitQuaternion::from_quaternion(quaternion)
+                })
             }
         };
         let vector = |name: &str, values: Option<&[f64]>| -> anyhow::Result<Option<Vector3<f64>>> {
