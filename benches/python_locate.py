@@ -87,13 +87,30 @@ def main() -> int:
                               capture_output=True, text=True)
         return json.loads(proc.stdout)
 
-    t_cli, all_cli, expected = best_of(args.repeats, cli)
-    t_locate, all_locate, got = best_of(args.repeats, lambda: ftloc.locate(log))
-    assert got == expected, "ftloc.locate differs from the CLI"
-    t_read, all_read, arrays = best_of(args.repeats, lambda: ftloc.read_log(log))
+    # Interleaved rounds (CLI, locate, read_log, locate_arrays, then again),
+    # so that a change of load on a shared machine hits every call alike.
+    arrays = ftloc.read_log(log)
     t, wrench = arrays["t"], arrays["wrench"]
-    t_arrays, all_arrays, got = best_of(args.repeats, lambda: ftloc.locate_arrays(t, wrench))
-    assert got["contacts"] == expected["contacts"], "ftloc.locate_arrays differs from the CLI"
+    calls = {
+        "cli": cli,
+        "locate": lambda: ftloc.locate(log),
+        "read_log": lambda: ftloc.read_log(log),
+        "locate_arrays": lambda: ftloc.locate_arrays(t, wrench),
+    }
+    runs = {name: [] for name in calls}
+    results = {}
+    for _ in range(args.repeats):
+        for name, fn in calls.items():
+            start = time.perf_counter()
+            results[name] = fn()
+            runs[name].append(time.perf_counter() - start)
+    expected = results["cli"]
+    assert results["locate"] == expected, "ftloc.locate differs from the CLI"
+    assert results["locate_arrays"]["contacts"] == expected["contacts"], "ftloc.locate_arrays differs from the CLI"
+    t_cli, all_cli = min(runs["cli"]), runs["cli"]
+    t_locate, all_locate = min(runs["locate"]), runs["locate"]
+    t_read, all_read = min(runs["read_log"]), runs["read_log"]
+    t_arrays, all_arrays = min(runs["locate_arrays"]), runs["locate_arrays"]
     n = t.size
     contacts = len(expected["contacts"])
 
@@ -103,7 +120,7 @@ def main() -> int:
         ("`ftloc.read_log(FILE)`", t_read, all_read),
         ("`ftloc.locate_arrays(t, wrench)` on read_log's arrays", t_arrays, all_arrays),
     ]
-    print(f"\n{n} samples, {contacts} contacts; best of {args.repeats} (all runs)\n")
+    print(f"\n{n} samples, {contacts} contacts; best of {args.repeats} interleaved rounds (all runs)\n")
     print("| call | time (s) | / CLI |")
     print("|---|---:|---:|")
     for name, best, runs in rows:

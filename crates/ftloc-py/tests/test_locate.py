@@ -56,6 +56,20 @@ def test_locate_with_a_payload_file_or_dict(cli, moving_payload):
     assert got["contacts"] == expected["contacts"]
 
 
+def test_locate_writes_the_mcap_of_out_as_the_cli(cli, press, tmp_path):
+    log = press / "wrench.csv"
+    expected = cli.json("locate", log, "--format", "json", "--out", tmp_path / "cli.mcap",
+                        "--start-time", "2026-01-01T00:00:00Z")
+    got = ftloc.locate(log, out=tmp_path / "py.mcap", start_time="2026-01-01T00:00:00Z")
+    assert got == expected
+    assert (tmp_path / "py.mcap").read_bytes() == (tmp_path / "cli.mcap").read_bytes()
+    # --start-time needs --out: clap's usage error, the CLI's line.
+    message = cli.error("locate", log, "--start-time", "2026-01-01T00:00:00Z")
+    with pytest.raises(ValueError) as err:
+        ftloc.locate(log, start_time="2026-01-01T00:00:00Z")
+    assert str(err.value) == message
+
+
 def check_same_as_cli(got: dict, expected: dict) -> None:
     for key in SAME_FOR_ARRAYS:
         assert got[key] == expected[key], key

@@ -49,7 +49,7 @@ PathLike = Union[str, "_os.PathLike[str]"]
 Payload = Union[PathLike, Mapping[str, Any], None]
 
 # Column names (lower case) of a DataFrame, as the CSV reader accepts them
-# (docs/locate.md, CONTRACT.md).
+# (docs/locate.md).
 _TIME_NAMES = ("t", "time", "timestamp")
 _FORCE_NAMES = (
     ("fx", "force_x", "field.wrench.force.x"),
