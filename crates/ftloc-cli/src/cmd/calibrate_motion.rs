@@ -49,14 +49,18 @@ const DEFAULT_BLOCK_SECS: f64 = 0.1;
 /// block ([`BlockMeans`]).
 const MAX_GAP_OF_BLOCK: f64 = 0.25;
 
-/// Identifies the payload from the free motion in `source` and prints it
-/// (`table`: a report for people; otherwise the JSON).
-pub fn run(
-    mut source: Input,
+/// Identifies the payload from the free motion in `source`; `on_warning`
+/// gets the reader's warnings once the log is read.
+///
+/// # Errors
+/// A log that cannot be read, a sample without the motion data, a motion
+/// that cannot determine the payload.
+pub fn calibrate(
+    mut source: Input<'_>,
     gravity_world: Vector3<f64>,
     window_secs: Option<f64>,
-    table: bool,
-) -> anyhow::Result<()> {
+    on_warning: &mut dyn FnMut(&[String]),
+) -> anyhow::Result<super::calibrate::Calibration> {
     let name = source.name();
     let mut head: Vec<Sample> = Vec::with_capacity(NOISE_SAMPLES);
     for sample in source.by_ref() {
@@ -84,7 +88,7 @@ pub fn run(
         fit_from_pose(&mut source, &name, head, gravity_world, block_secs, &mut fit)?;
         MotionSource::Pose.as_str()
     };
-    super::locate::input::print_warnings(&source.warnings());
+    on_warning(&source.warnings());
     let result = fit.finish().map_err(|e| {
         anyhow::anyhow!(
             "{name}: cannot identify the payload from {} samples of motion ({used}): {e}",
@@ -92,7 +96,8 @@ pub fn run(
         )
     })?;
     let json = MotionCalibrationJson::new(&result, used);
-    super::calibrate::print_result(&json, table.then(|| report(&name, &json)))
+    let table = report(&name, &json);
+    Ok(super::calibrate::Calibration::FreeMotion { json, table })
 }
 
 /// The IMU path: block means of `block_secs` ([`BlockMeans`]: no
