@@ -11,6 +11,7 @@
 // The doc comments of the clap argument structs are the `--help` text, written
 // for a terminal (`HOST[:PORT]`, `<cfgcpf>`), not rustdoc markup.
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
+#![warn(missing_docs)]
 
 pub mod cmd;
 pub mod exit;

@@ -67,6 +67,7 @@ pub struct CalibrateArgs {
     /// Largest torque change (N*m) within one still stretch.
     #[arg(long, value_name = "NM", allow_hyphen_values = true, default_value = "0.05")]
     pub torque_tolerance: String,
+    /// The input flags shared with `locate` (units, CSV layout, bag topics).
     #[command(flatten)]
     pub input: InputArgs,
 }

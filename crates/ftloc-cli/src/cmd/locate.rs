@@ -86,6 +86,7 @@ pub struct LocateArgs {
     /// their summary (median, max, mean NEES).
     #[arg(long, value_name = "TRUTH.json")]
     pub truth: Option<PathBuf>,
+    /// The input flags shared with `calibrate` (units, CSV layout, bag topics).
     #[command(flatten)]
     pub input: InputArgs,
 }
