@@ -76,3 +76,19 @@ def test_bad_samples_are_skipped_not_raised():
     assert est.skipped == (1, 1)
     with pytest.raises(ValueError, match="6 numbers"):
         est.update(0.002, [0, 0, 0])
+
+
+def test_streaming_with_a_payload_and_orientation(cli, moving_payload):
+    log, payload = moving_payload / "wrench.csv", moving_payload / "payload.json"
+    batch = cli.json("locate", log, "--format", "json", "--method", "lsq", "--payload", payload)
+    arrays = ftloc.read_log(log)
+    noise = batch["noise"]
+    est = ftloc.StreamingEstimator(
+        batch["log"]["rate_hz"], noise_force=noise["force_std_n"], noise_torque=noise["torque_std_nm"], payload=payload,
+    )
+    est.update(arrays["t"], arrays["wrench"], arrays["orientation"])
+    closed = list(est.finished) + est.finish()
+    assert len(closed) == len(batch["contacts"]) >= 1
+    for s, b in zip(closed, batch["contacts"]):
+        if s["observable"] and b["observable"]:
+            assert np.all(np.abs(np.array(s["point"]) - np.array(b["point"])) < 3 * np.array(s["std"]))
