@@ -98,6 +98,12 @@ pub struct Pipeline {
 }
 
 impl Pipeline {
+    /// A pipeline with the estimator settings of `args`; `resolution` is
+    /// the device's (force N, torque N·m) count, the noise floor when the
+    /// noise is estimated.
+    ///
+    /// # Errors
+    /// Invalid settings.
     pub fn new(args: &EstimatorArgs, resolution: (f64, f64)) -> anyhow::Result<Self> {
         let given_noise = match (args.force_std, args.torque_std) {
             (Some(f), Some(t)) => Some(NoiseModel::isotropic(f, t).context("--force-std/--torque-std")?),
