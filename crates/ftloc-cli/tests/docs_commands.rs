@@ -39,10 +39,14 @@ fn prepare(dir: &Path) {
     ftloc(dir, &["simulate", "press", "--seed", "1", "--out", "sim"]);
     ftloc(dir, &["simulate", "static-poses", "--seed", "1", "--out", "poses"]);
     ftloc(dir, &["simulate", "moving-payload", "--seed", "1", "--out", "moving"]);
+    ftloc(dir, &["simulate", "moving-contacts", "--seed", "1", "--out", "robot"]);
+    ftloc(dir, &["simulate", "free-motion", "--seed", "1", "--out", "free"]);
     let copy = |from: &str, to: &str| std::fs::copy(dir.join(from), dir.join(to)).unwrap();
     copy("sim/wrench.csv", "log.csv");
     copy("poses/wrench.csv", "poses.csv");
     copy("moving/wrench.csv", "tilted.csv");
+    copy("robot/wrench.csv", "moving.csv");
+    copy("free/wrench.csv", "free.csv");
     let text = std::fs::read_to_string(dir.join("log.csv")).unwrap();
     let rows: Vec<Vec<&str>> = text
         .lines()
