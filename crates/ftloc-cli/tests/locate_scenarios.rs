@@ -44,9 +44,17 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use nalgebra::{Matrix3, Vector3};
 use serde_json::Value;
+
+mod scenario_support;
+use scenario_support::*;
+
+/// `ftloc simulate SCENARIO --seed N --out DIR`: the log's path and the truth.
+fn simulate_log(dir: &Path, scenario: &str, seed: u64) -> (PathBuf, Value) {
+    let (out, truth) = simulate(dir, scenario, seed);
+    (out.join("wrench.csv"), truth)
+}
 
 /// The seeds every scenario runs with, unless `FTLOC_SCENARIO_SEEDS` says
 /// otherwise.
@@ -64,8 +72,6 @@ fn seeds() -> Vec<u64> {
         None => text.split(',').map(number).collect(),
     }
 }
-/// Family-wise false-alarm probability of the per-contact bounds of one log.
-const FAMILY_ALPHA: f64 = 1e-3;
 /// Half-width of the spike filter at 1 kHz (samples).
 const SPIKE_HALF_WIDTH: usize = 3;
 /// Threshold of the spike filter (local scales).
@@ -78,22 +84,6 @@ const MAD_TO_SIGMA: f64 = 1.4826;
 /// these logs (≤ 2·10⁴ samples); the slack is for a spike whose size sits on
 /// the threshold, where the JSON's rounded noise figure decides.
 const SPIKE_COUNT_SLACK: i64 = 1;
-
-fn ftloc() -> Command {
-    Command::cargo_bin("ftloc").expect("the ftloc binary is built")
-}
-
-/// `ftloc simulate SCENARIO --seed N --out DIR`: the log's path and the truth.
-fn simulate(dir: &Path, scenario: &str, seed: u64) -> (PathBuf, Value) {
-    let out = dir.join(format!("{scenario}-{seed}"));
-    ftloc()
-        .args(["simulate", scenario, "--seed", &seed.to_string(), "--out"])
-        .arg(&out)
-        .assert()
-        .success();
-    let truth = serde_json::from_slice(&std::fs::read(out.join("truth.json")).unwrap()).unwrap();
-    (out.join("wrench.csv"), truth)
-}
 
 /// `ftloc locate LOG --format json`.
 fn locate(log: &Path) -> Value {
@@ -111,14 +101,6 @@ fn locate(log: &Path) -> Value {
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
     serde_json::from_slice(&output.stdout).unwrap()
-}
-
-fn f(v: &Value) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
-}
-
-fn v3(v: &Value) -> Vector3<f64> {
-    Vector3::new(f(&v[0]), f(&v[1]), f(&v[2]))
 }
 
 /// One event of the truth.
@@ -171,56 +153,6 @@ impl<'a> Report<'a> {
     fn has(&self, flag: &str) -> bool {
         self.flags.contains(&flag)
     }
-}
-
-fn overlaps(a: (f64, f64), b: (f64, f64)) -> bool {
-    a.0 <= b.1 && a.1 >= b.0
-}
-
-/// `P(χ²(dof) ≤ x)`: the regularised lower incomplete gamma `P(dof/2, x/2)`
-/// by its power series (`dof` 1 or 3 here).
-fn chi2_cdf(dof: u32, x: f64) -> f64 {
-    if x <= 0.0 {
-        return 0.0;
-    }
-    let a = f64::from(dof) / 2.0;
-    let y = x / 2.0;
-    // ln Γ(a + 1) for a half-integer a: Γ(1/2) = √π, Γ(z + 1) = z Γ(z).
-    let (mut ln_gamma, mut z) = (0.5 * std::f64::consts::PI.ln(), 0.5);
-    while z < a + 1.0 - 1e-9 {
-        ln_gamma += z.ln();
-        z += 1.0;
-    }
-    let (mut sum, mut term, mut n) = (1.0, 1.0, 1.0);
-    while term > sum * 1e-17 {
-        term *= y / (a + n);
-        sum += term;
-        n += 1.0;
-    }
-    ((-y + a * y.ln() - ln_gamma).exp() * sum).min(1.0)
-}
-
-/// The `x` with `P(χ²(dof) > x) = tail`, by bisection.
-fn chi2_upper_quantile(dof: u32, tail: f64) -> f64 {
-    let (mut lo, mut hi) = (0.0, 200.0);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if 1.0 - chi2_cdf(dof, mid) > tail {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
-
-/// `(NEES bound, per-axis |z| bound)` for a log of `n` contacts at the
-/// family-wise level (module docs); `|z| > b` is `z² > b²`, a χ²(1) tail.
-fn per_contact_bounds(n: usize) -> (f64, f64) {
-    let n = n.max(1) as f64;
-    let nees = chi2_upper_quantile(3, FAMILY_ALPHA / n);
-    let z = chi2_upper_quantile(1, FAMILY_ALPHA / (3.0 * n)).sqrt();
-    (nees, z)
 }
 
 /// The wrench columns of a log written by `ftloc simulate` (header first,
@@ -456,7 +388,7 @@ fn check_seeds(scenario: &str, seeds: &[u64]) {
     let mut failures = Vec::new();
     let mut tables = String::new();
     for &seed in seeds {
-        let (csv, truth) = simulate(dir.path(), scenario, seed);
+        let (csv, truth) = simulate_log(dir.path(), scenario, seed);
         let out = locate(&csv);
         let (fail, table) = check_log(scenario, seed, &truth, &out, &csv);
         failures.extend(fail);
@@ -484,7 +416,7 @@ fn the_bounds_are_the_chi_square_and_gaussian_quantiles() {
 #[test]
 fn the_checks_catch_what_they_are_for() {
     let dir = tempfile::tempdir().unwrap();
-    let (csv, truth) = simulate(dir.path(), "start-in-contact", 1);
+    let (csv, truth) = simulate_log(dir.path(), "start-in-contact", 1);
     let out = locate(&csv);
     let failures = |out: &Value| check_log("start-in-contact", 1, &truth, out, &csv).0.join("\n");
     assert_eq!(failures(&out), "", "the real output passes");
@@ -524,7 +456,7 @@ fn the_checks_catch_what_they_are_for() {
     let spikes = changed(&|o| o["log"]["spikes"] = 2.into());
     assert!(spikes.contains("log.spikes 2, 0 injected"), "{spikes}");
 
-    let (csv, truth) = simulate(dir.path(), "hold", 1);
+    let (csv, truth) = simulate_log(dir.path(), "hold", 1);
     let out = locate(&csv);
     let failures = |out: &Value| check_log("hold", 1, &truth, out, &csv).0.join("\n");
     assert_eq!(failures(&out), "", "the real output passes");
@@ -534,7 +466,7 @@ fn the_checks_catch_what_they_are_for() {
     let cut = failures(&cut);
     assert!(cut.contains("hold 1: report"), "{cut}");
 
-    let (csv, truth) = simulate(dir.path(), "cable", 1);
+    let (csv, truth) = simulate_log(dir.path(), "cable", 1);
     let out = locate(&csv);
     let failures = |out: &Value| check_log("cable", 1, &truth, out, &csv).0.join("\n");
     assert_eq!(failures(&out), "", "the real output passes");
