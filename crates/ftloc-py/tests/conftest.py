@@ -78,3 +78,15 @@ def moving_payload(cli: Cli, tmp_path_factory: pytest.TempPathFactory) -> Path:
 def static_poses(cli: Cli, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Twelve static poses, no contact: the input of calibrate."""
     return _simulate(cli, tmp_path_factory.mktemp("sim"), "static-poses", 2)
+
+
+@pytest.fixture(scope="session")
+def free_motion(cli: Cli, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """20 s of free motion with IMU and pose columns: calibrate from motion."""
+    return _simulate(cli, tmp_path_factory.mktemp("sim"), "free-motion", 1)
+
+
+@pytest.fixture(scope="session")
+def moving_contacts(cli: Cli, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Contacts at rest and while the wrist moves, IMU and pose columns."""
+    return _simulate(cli, tmp_path_factory.mktemp("sim"), "moving-contacts", 1)

@@ -53,3 +53,23 @@ def test_calibrate_without_orientation_is_the_cli_error(cli, press):
     with pytest.raises(ValueError) as err:
         ftloc.calibrate(log)
     assert str(err.value) == message
+
+
+def test_calibrate_free_motion_is_the_cli_json(cli, free_motion):
+    log = free_motion / "wrench.csv"
+    expected = cli.json("calibrate", log, "--format", "json")
+    got = ftloc.calibrate(log)
+    assert got == expected
+    with open(free_motion / "payload.json") as f:
+        truth = json.load(f)
+    # The simulator's tool: inertia identified, mass within 0.5 %.
+    assert got["inertia_kgm2"] is not None
+    assert got["mass_kg"] == pytest.approx(truth["mass_kg"], rel=0.005)
+
+
+def test_locate_a_moving_robot_is_the_cli_json(cli, moving_contacts):
+    log = moving_contacts / "wrench.csv"
+    payload = moving_contacts / "payload.json"
+    expected = cli.json("locate", log, "--payload", payload, "--format", "json")
+    assert ftloc.locate(log, payload=payload) == expected
+    assert len(expected["contacts"]) > 0
