@@ -13,92 +13,26 @@
 //! Needs the cargo feature `ros2-live`:
 //! `cargo test -p ftloc-cli --features ros2-live --test ros2_live`.
 
-use std::fs::{self, File};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
 use serde_json::Value;
 
-fn repo_root() -> PathBuf {
-    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
-    manifest
-        .ancestors()
-        .find(|p| p.join("scripts").join("ros2_peer.py").is_file())
-        .unwrap_or_else(|| panic!("no scripts/ros2_peer.py above {}", manifest.display()))
-        .to_path_buf()
-}
-
-fn run_checked(cmd: &mut Command, what: &str) -> Result<(), String> {
-    let out = cmd.output().map_err(|e| format!("{what}: cannot run {cmd:?}: {e}"))?;
-    if out.status.success() {
-        Ok(())
-    } else {
-        Err(format!(
-            "{what}: {cmd:?} failed ({}):\n{}\n{}",
-            out.status,
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr)
-        ))
-    }
-}
-
-/// `target/ros2-venv` with scripts/requirements-ros2.txt, made once under a lock.
-fn make_venv() -> Result<PathBuf, String> {
-    let root = repo_root();
-    let requirements_path = root.join("scripts").join("requirements-ros2.txt");
-    let requirements =
-        fs::read_to_string(&requirements_path).map_err(|e| format!("{}: {e}", requirements_path.display()))?;
-    let target = root.join("target");
-    fs::create_dir_all(&target).map_err(|e| format!("{}: {e}", target.display()))?;
-    let lock_path = target.join("ros2-venv.lock");
-    let lock = File::create(&lock_path).map_err(|e| format!("{}: {e}", lock_path.display()))?;
-    lock.lock()
-        .map_err(|e| format!("cannot lock {}: {e}", lock_path.display()))?;
-    let venv = target.join("ros2-venv");
-    let python = venv.join("bin").join("python");
-    let marker = venv.join(".ftloc-requirements");
-    if fs::read_to_string(&marker).is_ok_and(|m| m == requirements) && python.is_file() {
-        return Ok(python);
-    }
-    if venv.exists() {
-        fs::remove_dir_all(&venv).map_err(|e| format!("cannot remove the stale {}: {e}", venv.display()))?;
-    }
-    run_checked(
-        Command::new("python3").arg("-m").arg("venv").arg(&venv),
-        "creating the ros2 venv",
-    )?;
-    run_checked(
-        Command::new(&python)
-            .args(["-m", "pip", "install", "--disable-pip-version-check", "--quiet", "-r"])
-            .arg(&requirements_path),
-        "installing cyclonedds into the venv (needs network access to PyPI)",
-    )?;
-    fs::write(&marker, &requirements).map_err(|e| format!("{}: {e}", marker.display()))?;
-    Ok(python)
-}
+mod venv_support;
+use venv_support::{Venv, repo_root};
 
 /// The Python with `cyclonedds`; panics (failing the test) when there is none.
 fn peer_python() -> PathBuf {
     static PYTHON: OnceLock<Result<PathBuf, String>> = OnceLock::new();
-    let result = PYTHON.get_or_init(|| {
-        let python = match std::env::var_os("FTLOC_ROS2_PYTHON") {
-            Some(p) => PathBuf::from(p),
-            None => make_venv()?,
-        };
-        run_checked(
-            Command::new(&python).args(["-c", "import cyclonedds.domain, cyclonedds.idl"]),
-            &format!("checking that {} has cyclonedds", python.display()),
-        )?;
-        Ok(python)
-    });
-    match result {
-        Ok(p) => p.clone(),
-        Err(e) => panic!(
-            "the cyclonedds Python environment is not available: {e}\nFix: give the machine network access \
-             to PyPI, or set FTLOC_ROS2_PYTHON to a python that has `pip install -r scripts/requirements-ros2.txt`."
-        ),
+    Venv {
+        name: "ros2-venv",
+        requirements: "requirements-ros2.txt",
+        env_var: "FTLOC_ROS2_PYTHON",
+        check: "import cyclonedds.domain, cyclonedds.idl",
+        what: "cyclonedds",
     }
+    .python_or_panic(&PYTHON)
 }
 
 /// The `unshare` arguments that make a network namespace here (`-n` as
