@@ -87,20 +87,7 @@ const SPIKE_COUNT_SLACK: i64 = 1;
 
 /// `ftloc locate LOG --format json`.
 fn locate(log: &Path) -> Value {
-    let output = ftloc()
-        .arg("locate")
-        .arg(log)
-        .args(["--format", "json"])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(
-        output.status.success(),
-        "ftloc locate {} failed: {stderr}",
-        log.display()
-    );
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    serde_json::from_slice(&output.stdout).unwrap()
+    run_json(&["locate"], log)
 }
 
 /// One event of the truth.

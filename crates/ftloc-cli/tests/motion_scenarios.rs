@@ -46,7 +46,6 @@
 //! inertia comes back `null`, named in `fit.not_identified` with a reason.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use nalgebra::Vector3;
 use serde_json::Value;
@@ -71,26 +70,6 @@ fn seeds() -> Vec<u64> {
         Some((a, b)) => (number(a)..=number(b)).collect(),
         None => text.split(',').map(number).collect(),
     }
-}
-
-/// `ftloc ARGS --format json`: the JSON on stdout (the command must succeed
-/// and not panic).
-fn run_json(args: &[&str], file: &Path) -> Value {
-    let output = ftloc()
-        .arg(args[0])
-        .arg(file)
-        .args(&args[1..])
-        .args(["--format", "json"])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(
-        output.status.success(),
-        "ftloc {args:?} {} failed: {stderr}",
-        file.display()
-    );
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    serde_json::from_slice(&output.stdout).unwrap()
 }
 
 /// One event of the truth.

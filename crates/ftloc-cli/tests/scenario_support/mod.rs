@@ -90,3 +90,23 @@ pub fn simulate(dir: &Path, scenario: &str, seed: u64) -> (PathBuf, Value) {
     let truth = serde_json::from_slice(&std::fs::read(out.join("truth.json")).unwrap()).unwrap();
     (out, truth)
 }
+
+/// `ftloc ARGS --format json`: the JSON on stdout (the command must succeed
+/// and not panic).
+pub fn run_json(args: &[&str], file: &Path) -> Value {
+    let output = ftloc()
+        .arg(args[0])
+        .arg(file)
+        .args(&args[1..])
+        .args(["--format", "json"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        output.status.success(),
+        "ftloc {args:?} {} failed: {stderr}",
+        file.display()
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    serde_json::from_slice(&output.stdout).unwrap()
+}
