@@ -20,7 +20,7 @@
 //! reason, never as a number.
 
 use anyhow::Context as _;
-use ftloc_core::motion::MotionSource;
+use ftloc_core::motion::{MotionSource, pose_vector};
 use ftloc_core::noise_estimate::estimate_noise_from_differences;
 use ftloc_core::payload::block_means::{
     BlockMeans, MotionReading, PoseReadings, ReadingNoise, noise_sd_from_differences,
@@ -170,13 +170,9 @@ fn fit_from_pose(
         let (Some(p), Some(q)) = (s.sensor_position_in_world, s.world_from_sensor) else {
             return Err(missing(s));
         };
-        let mut q = q.into_inner().coords;
-        if last.is_some_and(|l| l.dot(&q) < 0.0) {
-            q = -q;
-        }
-        last = Some(q);
+        let x = pose_vector(&mut last, &p, &q);
         positions.push(p);
-        quaternions.push(Vector3::new(q.x, q.y, q.z));
+        quaternions.push(Vector3::new(x[3], x[4], x[5]));
     }
     let mut dts: Vec<f64> = head.windows(2).map(|w| w[1].time_secs - w[0].time_secs).collect();
     dts.sort_by(f64::total_cmp);

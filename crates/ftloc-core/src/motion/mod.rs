@@ -32,7 +32,7 @@ pub mod compensator;
 pub mod differentiator;
 pub mod tracker;
 
-use nalgebra::Vector3;
+use nalgebra::{SVector, UnitQuaternion, Vector3, Vector4};
 
 pub use compensator::Compensator;
 pub use differentiator::{Derivatives, Differentiator};
@@ -59,4 +59,21 @@ impl Kinematics {
             angular_acceleration_in_sensor: Vector3::zeros(),
         }
     }
+}
+
+/// A pose as the 7-vector the differentiators take, `[p; q]` (`q`'s
+/// coordinates `i, j, k, w`), with `q`'s sign chosen continuous with
+/// `last` (`q` and `−q` are one rotation; a jump between them would be a
+/// huge false derivative), which it updates.
+pub fn pose_vector(
+    last: &mut Option<Vector4<f64>>,
+    position: &Vector3<f64>,
+    orientation: &UnitQuaternion<f64>,
+) -> SVector<f64, 7> {
+    let mut q = orientation.into_inner().coords;
+    if last.is_some_and(|l| l.dot(&q) < 0.0) {
+        q = -q;
+    }
+    *last = Some(q);
+    SVector::<f64, 7>::from_iterator(position.iter().copied().chain(q.iter().copied()))
 }

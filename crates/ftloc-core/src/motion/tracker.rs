@@ -277,15 +277,8 @@ impl KinematicsTracker {
             }
         } else if self.source == Some(MotionSource::Pose) {
             let p = sample.sensor_position_in_world.expect("checked");
-            let mut q = sample.world_from_sensor.expect("checked").into_inner().coords;
-            // q and -q are the same rotation: keep the sequence continuous.
-            if let Some(last) = self.last_quaternion
-                && last.dot(&q) < 0.0
-            {
-                q = -q;
-            }
-            self.last_quaternion = Some(q);
-            let x = SVector::<f64, 7>::from_iterator(p.iter().copied().chain(q.iter().copied()));
+            let q = sample.world_from_sensor.expect("checked");
+            let x = super::pose_vector(&mut self.last_quaternion, &p, &q);
             let g = self.config.gravity_world;
             if let Some((dv, s)) = self.pose.push(sample.time_secs, x, *sample) {
                 let k = pose_kinematics(&s, &dv, &g);

@@ -335,15 +335,7 @@ impl PoseReadings {
     /// with its motion when its window is full.
     pub fn push(&mut self, sample: &Sample) -> Option<(Sample, MotionReading)> {
         let p = sample.sensor_position_in_world?;
-        let mut q = sample.world_from_sensor?.into_inner().coords;
-        // q and -q are one rotation: keep the sequence continuous.
-        if let Some(last) = self.last_quaternion
-            && last.dot(&q) < 0.0
-        {
-            q = -q;
-        }
-        self.last_quaternion = Some(q);
-        let x = SVector::<f64, 7>::from_iterator(p.iter().copied().chain(q.iter().copied()));
+        let x = crate::motion::pose_vector(&mut self.last_quaternion, &p, &sample.world_from_sensor?);
         let (d, s) = self.differentiator.push(sample.time_secs, x, *sample)?;
         Some((s, self.reading(&s, &d)))
     }

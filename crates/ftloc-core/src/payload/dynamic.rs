@@ -243,22 +243,37 @@ impl DynamicCalibration {
         self.gamma_noise_sd = sd_per_axis.map(|s| if s.is_finite() && s > 0.0 { s } else { 0.0 });
     }
 
-    /// `n Σₐ σₐ² Gₐᵀ W Gₐ` (see [`Self::set_gravito_inertial_noise`]).
+    /// `n Σₐ σₐ² Gₐᵀ W Gₐ` over the readings of [`Self::push`] (see
+    /// [`Self::set_gravito_inertial_noise`]), plus the rows of [`Self::push_mean`].
     fn regressor_noise_normal(&self) -> SMatrix<f64, P, P> {
-        let mut correction = SMatrix::<f64, P, P>::zeros();
+        let var = self.gamma_noise_sd.component_mul(&self.gamma_noise_sd);
+        let correction = self.input_noise_normal(&var, &Vector3::zeros());
+        correction * self.reading_rows as f64 + self.row_noise_normal
+    }
+
+    /// `Σₐ (σ²_γₐ GₐᵀWGₐ + σ²_αₐ HₐᵀWHₐ)` with the constant `Gₐ = ∂A/∂γₐ`,
+    /// `Hₐ = ∂A/∂αₐ` ([`Self::regressor`] is linear in `γ` and `α`): the
+    /// expected normal-matrix term of one reading's input noise.
+    fn input_noise_normal(&self, gamma_var: &Vector3<f64>, alpha_var: &Vector3<f64>) -> SMatrix<f64, P, P> {
+        let mut term = SMatrix::<f64, P, P>::zeros();
         let zero = Kinematics::at_rest(Vector3::zeros());
         let base = Self::regressor(&zero);
-        for a in 0..3 {
-            let sd = self.gamma_noise_sd[a];
-            if sd == 0.0 {
-                continue;
+        for axis in 0..3 {
+            for (var, alpha) in [(gamma_var[axis], false), (alpha_var[axis], true)] {
+                if !(var.is_finite() && var > 0.0) {
+                    continue;
+                }
+                let mut unit = zero;
+                if alpha {
+                    unit.angular_acceleration_in_sensor[axis] = 1.0;
+                } else {
+                    unit.gravito_inertial_in_sensor[axis] = 1.0;
+                }
+                let g = Self::regressor(&unit) - base;
+                term += g.transpose() * self.weight * g * var;
             }
-            let mut unit = zero;
-            unit.gravito_inertial_in_sensor[a] = 1.0;
-            let g = Self::regressor(&unit) - base;
-            correction += g.transpose() * self.weight * g * (sd * sd);
         }
-        correction * self.reading_rows as f64 + self.row_noise_normal
+        term
     }
 
     /// The 6×16 regressor of the module docs.
@@ -326,29 +341,10 @@ impl DynamicCalibration {
             return;
         }
         self.accumulate(y, a, information, k);
-        // γ and α enter the regressor linearly with constant `∂A/∂γₐ`,
-        // `∂A/∂αₐ`; noise of variance `σₐ²` in them adds
+        // Noise of variance `σₐ²` in the row's γ and α adds
         // `information σₐ² GₐᵀWGₐ` to the expected normal matrix.
-        let zero = Kinematics::at_rest(Vector3::zeros());
-        let base = Self::regressor(&zero);
-        for axis in 0..3 {
-            for (var, alpha) in [
-                (noise.gravito_inertial_var[axis], false),
-                (noise.angular_acceleration_var[axis], true),
-            ] {
-                if !(var.is_finite() && var > 0.0) {
-                    continue;
-                }
-                let mut unit = zero;
-                if alpha {
-                    unit.angular_acceleration_in_sensor[axis] = 1.0;
-                } else {
-                    unit.gravito_inertial_in_sensor[axis] = 1.0;
-                }
-                let g = Self::regressor(&unit) - base;
-                self.row_noise_normal += g.transpose() * self.weight * g * (var * information);
-            }
-        }
+        self.row_noise_normal +=
+            self.input_noise_normal(&noise.gravito_inertial_var, &noise.angular_acceleration_var) * information;
         self.samples += samples;
     }
 
