@@ -305,9 +305,90 @@ pub fn estimate_noise_from_differences(wrenches: &[Wrench]) -> Result<NoiseModel
     NoiseModel::per_axis(Vector3::new(s[0], s[1], s[2]) * r, Vector3::new(s[3], s[4], s[5]) * r)
 }
 
+/// White-noise standard deviation per axis from differences of `order`
+/// (2 or 3), `σ̂ = MAD_TO_SIGMA · MAD(Δᵏx) / √C(2k, k)`: a smooth motion's `k`-th
+/// difference (`x⁽ᵏ⁾ Δtᵏ`) is far below the noise's, where first
+/// differences still carry `ẋ Δt` (a turning gyro changes by more than its
+/// noise from one reading to the next; a pose needs the third, its second
+/// difference `p̈ Δt²` is of the order of micrometres). `None` for fewer
+/// than 8 values or another order.
+pub fn noise_sd_from_differences(values: &[Vector3<f64>], order: usize) -> Option<Vector3<f64>> {
+    let (stencil, norm): (&[f64], f64) = match order {
+        2 => (&[1.0, -2.0, 1.0], 6.0),
+        3 => (&[-1.0, 3.0, -3.0, 1.0], 20.0),
+        _ => return None,
+    };
+    if values.len() < 8 {
+        return None;
+    }
+    let mut sd = Vector3::zeros();
+    let mut d: Vec<f64> = Vec::with_capacity(values.len());
+    for axis in 0..3 {
+        d.clear();
+        d.extend(
+            values
+                .windows(stencil.len())
+                .map(|w| w.iter().zip(stencil).map(|(v, c)| v[axis] * c).sum::<f64>()),
+        );
+        if d.iter().any(|x| !x.is_finite()) {
+            return None;
+        }
+        let median = median_in_place(&mut d);
+        for x in d.iter_mut() {
+            *x = (*x - median).abs();
+        }
+        sd[axis] = MAD_TO_SIGMA * median_in_place(&mut d) / norm.sqrt();
+    }
+    Some(sd)
+}
+
+/// The median of finite values (reorders them; the upper middle one of an
+/// even count).
+fn median_in_place(v: &mut [f64]) -> f64 {
+    let mid = v.len() / 2;
+    let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
+    *m
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn differences_see_the_noise_not_the_motion() {
+        // A ramp-like signal changing by 5 sd per reading plus noise of sd 1.
+        let mut state = 0x1234_5678_u64;
+        let mut gauss = || {
+            let mut u = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let (a, b) = (u().max(1e-300), u());
+            (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+        };
+        let v: Vec<Vector3<f64>> = (0..4000)
+            .map(|i| {
+                let x = i as f64;
+                Vector3::new(
+                    5.0 * x + gauss(),
+                    0.001 * x * x + 2.0 * gauss(),
+                    (x / 300.0).sin() * 400.0 + 0.5 * gauss(),
+                )
+            })
+            .collect();
+        let sd = noise_sd_from_differences(&v, 2).expect("enough");
+        let sd3 = noise_sd_from_differences(&v, 3).expect("enough");
+        for (got, want) in sd3.iter().zip([1.0, 2.0, 0.5]) {
+            assert!((got / want - 1.0).abs() < 0.08, "third differences: {got} vs {want}");
+        }
+        for (got, want) in sd.iter().zip([1.0, 2.0, 0.5]) {
+            assert!((got / want - 1.0).abs() < 0.06, "{got} vs {want}");
+        }
+        assert!(noise_sd_from_differences(&v[..7], 2).is_none());
+        assert!(noise_sd_from_differences(&v, 4).is_none());
+    }
 
     /// Deterministic approximately Gaussian noise (sum of 12 uniforms - 6).
     struct Rng(u64);

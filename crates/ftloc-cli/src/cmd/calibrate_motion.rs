@@ -21,10 +21,8 @@
 
 use anyhow::Context as _;
 use ftloc_core::motion::{MotionSource, pose_vector};
-use ftloc_core::noise_estimate::estimate_noise_from_differences;
-use ftloc_core::payload::block_means::{
-    BlockMeans, MotionReading, PoseReadings, ReadingNoise, noise_sd_from_differences,
-};
+use ftloc_core::noise_estimate::{estimate_noise_from_differences, noise_sd_from_differences};
+use ftloc_core::payload::block_means::{BlockMeans, MotionReading, PoseReadings, ReadingNoise};
 use ftloc_core::payload::dynamic::DynamicCalibration;
 use ftloc_core::{ImuReading, Sample};
 use ftloc_io::payload_json::MotionCalibrationJson;
