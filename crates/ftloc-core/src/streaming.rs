@@ -114,8 +114,14 @@ pub struct StreamingConfig {
     /// removed from each sample first, from the samples' IMU, pose or
     /// orientation ([`Compensator`]).
     pub payload: Option<Payload>,
-    /// How the compensation differentiates the motion; causal by default
-    /// (no delay).
+    /// How the compensation differentiates the motion: centred by default,
+    /// which delays each sample by half a window (25 ms for the gyro, 15 ms
+    /// for a pose), well inside the 0.2 s wait for a contact's after-level.
+    /// A causal differentiator (no delay) lags a changing acceleration and
+    /// leaves a residual wrench that the event layer takes for contacts: on
+    /// `ftloc simulate moving-contacts --seed 1` (13 contacts) it gave 39
+    /// events, centred 13, as `locate` (measured with `ftloc live --replay
+    /// ... --payload`).
     pub motion: MotionConfig,
 }
 
@@ -137,7 +143,7 @@ impl StreamingConfig {
             rate_hz: None,
             payload: None,
             motion: MotionConfig {
-                causal: true,
+                causal: false,
                 ..MotionConfig::default()
             },
         }

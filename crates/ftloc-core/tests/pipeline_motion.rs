@@ -192,7 +192,7 @@ fn contacts_on_a_moving_wrist_are_located_from_imu_or_pose_data() {
         };
         let results = locate_all(&samples, &config).unwrap();
         check_contacts(&results, &contacts, label);
-        // The streaming estimator, with its causal differentiator, too,
+        // The streaming estimator, with its centred differentiator, too,
         // given the compensated stream's noise: the sensor's and the IMU's
         // through the payload (m σ_a on the force, |c| m σ_a on the torque;
         // the gyro's share is far smaller).

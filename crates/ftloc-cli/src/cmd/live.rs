@@ -90,6 +90,10 @@ pub struct LiveArgs {
     /// Replay: torque unit of the CSV (Nm or Nmm).
     #[arg(long, default_value = "Nm", requires = "replay")]
     torque_unit: String,
+    /// Replay: the tool's payload JSON; with the CSV's IMU or pose columns its
+    /// gravity and inertia are removed from each sample (as `locate --payload`).
+    #[arg(long, value_name = "FILE", requires = "replay")]
+    payload: Option<PathBuf>,
     /// Replay: force unit of the CSV (N or mN).
     #[arg(long, default_value = "N", requires = "replay")]
     force_unit: String,
@@ -366,6 +370,9 @@ fn run_replay(args: &LiveArgs, path: &std::path::Path, out: &mut Output) -> anyh
     let reader = CsvLogReader::open(path, &options)?;
     // Quantisation unknown for a log: a floor far below any sensor's noise.
     let mut pipeline = Pipeline::new(&args.estimator, (1e-9, 1e-12))?;
+    if let Some(payload) = &args.payload {
+        pipeline = pipeline.with_payload(ftloc_io::payload_json::read_payload(payload)?)?;
+    }
     let started = Instant::now();
     let mut first_t: Option<f64> = None;
     let mut stopped = "end_of_replay";
@@ -405,6 +412,7 @@ fn run_replay(args: &LiveArgs, path: &std::path::Path, out: &mut Output) -> anyh
         "contacts": pipeline.contacts,
         "unsolved": pipeline.unsolved,
         "open_contact": pipeline.open_contact(),
+        "uncompensated": pipeline.uncompensated(),
         "elapsed_secs": elapsed,
         "samples_per_sec": pipeline.samples as f64 / elapsed.max(1e-9),
         "noise": pipeline.noise_json(),

@@ -15,7 +15,11 @@
 
 pub mod discovery;
 #[cfg(feature = "ros2-live")]
+mod join;
+#[cfg(feature = "ros2-live")]
 mod node;
+#[cfg(feature = "ros2-live")]
+mod tf_live;
 #[cfg(feature = "ros2-live")]
 mod wire;
 
@@ -51,6 +55,26 @@ pub struct Ros2Args {
     /// that arrive while N are waiting are lost (and counted).
     #[arg(long, value_name = "N", default_value_t = 2000)]
     pub queue_depth: usize,
+    /// The tool's payload JSON (`ftloc calibrate`): its biases, gravity and,
+    /// with --imu-topic, --pose-topic or --world-frame, its inertia are removed
+    /// from each wrench before the estimator (a moving robot).
+    #[arg(long, value_name = "FILE")]
+    pub payload: Option<std::path::PathBuf>,
+    /// With --payload: the sensor_msgs/msg/Imu topic of an IMU at the sensor,
+    /// in the sensor frame (accelerometer and gyro; its orientation is not used).
+    #[arg(long, value_name = "NAME", requires = "payload")]
+    pub imu_topic: Option<String>,
+    /// With --payload: a geometry_msgs/msg/PoseStamped topic giving the sensor's
+    /// pose in a world-fixed frame (world_from_sensor).
+    #[arg(long, value_name = "NAME", requires = "payload", conflicts_with = "world_frame")]
+    pub pose_topic: Option<String>,
+    /// With --payload: the sensor pose from /tf and /tf_static, as the chain
+    /// from this world-fixed frame to --sensor-frame.
+    #[arg(long, value_name = "NAME", requires = "payload")]
+    pub world_frame: Option<String>,
+    /// The sensor's frame in /tf (default: the wrench messages' header.frame_id).
+    #[arg(long, value_name = "NAME", requires = "world_frame")]
+    pub sensor_frame: Option<String>,
     /// The node's name (in the root namespace).
     #[arg(long, value_name = "NAME", default_value = "ftloc")]
     pub node_name: String,
@@ -100,8 +124,30 @@ fn validate(args: &Ros2Args) -> anyhow::Result<()> {
     if args.queue_depth == 0 || args.queue_depth > 1_000_000 {
         bail!("--queue-depth {} must be in 1..=1000000", args.queue_depth);
     }
-    if let Some(topic) = &args.topic {
+    for topic in [&args.topic, &args.imu_topic, &args.pose_topic].into_iter().flatten() {
         discovery::check_topic_name(topic)?;
+    }
+    if args.payload.is_some() && args.imu_topic.is_none() && args.pose_topic.is_none() && args.world_frame.is_none() {
+        bail!(
+            "--payload needs the sensor's motion to remove the tool's gravity and inertia: give --imu-topic NAME \
+             (sensor_msgs/msg/Imu), --pose-topic NAME (geometry_msgs/msg/PoseStamped) or --world-frame NAME \
+             (the chain in /tf); on a still robot the baseline already removes the payload: drop --payload"
+        );
+    }
+    for (flag, frame) in [
+        ("--world-frame", &args.world_frame),
+        ("--sensor-frame", &args.sensor_frame),
+    ] {
+        if frame.as_deref().is_some_and(|f| f.trim_start_matches('/').is_empty()) {
+            bail!("{flag} needs a frame name (e.g. --world-frame world --sensor-frame ft_sensor)");
+        }
+    }
+    if let (Some(w), Some(s)) = (&args.world_frame, &args.sensor_frame)
+        && w.trim_start_matches('/') == s.trim_start_matches('/')
+    {
+        bail!(
+            "--world-frame and --sensor-frame are both {w}; give the world-fixed frame and the force/torque sensor's frame"
+        );
     }
     discovery::check_node_name(&args.node_name)?;
     Ok(())

@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, anyhow};
 use ftloc_core::ContactResult;
 use ftloc_core::noise_estimate::estimate_noise_from_differences;
+use ftloc_core::payload::Payload;
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator};
 use ftloc_core::{NoiseModel, Sample, Wrench};
 use ftloc_io::contact_json::ContactJson;
@@ -84,6 +85,8 @@ pub struct Pipeline {
     resolution: (f64, f64),
     forgetting: f64,
     solve_every: usize,
+    /// The tool's payload, removed from each sample before the estimator.
+    payload: Option<Payload>,
     /// Samples fed.
     pub samples: u64,
     /// Contacts reported.
@@ -117,6 +120,7 @@ impl Pipeline {
             resolution,
             forgetting: args.forgetting,
             solve_every: args.solve_every,
+            payload: None,
             samples: 0,
             contacts: 0,
             unsolved: 0,
@@ -134,12 +138,37 @@ impl Pipeline {
         Ok(pipeline)
     }
 
+    /// This pipeline removing `payload` (its biases, gravity and, with an
+    /// IMU or pose on the samples, its inertia) from each sample
+    /// ([`StreamingConfig::payload`]); samples without the motion the
+    /// compensation needs are skipped and counted ([`Self::uncompensated`]).
+    ///
+    /// # Errors
+    /// An invalid payload.
+    pub fn with_payload(mut self, payload: Payload) -> anyhow::Result<Self> {
+        payload.validate().context("--payload")?;
+        self.payload = Some(payload);
+        Ok(self)
+    }
+
     fn make_estimator(&mut self, noise: NoiseModel) -> anyhow::Result<StreamingEstimator> {
         self.noise = Some(noise);
-        let config = StreamingConfig::new(noise)
+        let mut config = StreamingConfig::new(noise)
             .with_forgetting_factor(self.forgetting)?
             .with_solve_every(self.solve_every)?;
+        if let Some(payload) = self.payload {
+            config = config.with_payload(payload);
+        }
         Ok(StreamingEstimator::new(config)?)
+    }
+
+    /// Samples the payload compensation skipped for want of their motion
+    /// (0 without a payload).
+    pub fn uncompensated(&self) -> u64 {
+        match &self.phase {
+            Phase::Running(est) => est.uncompensated(),
+            Phase::Warmup(_) => 0,
+        }
     }
 
     /// Noise from the warm-up samples, floored at the quantisation step.

@@ -43,12 +43,14 @@ mod storage;
 #[cfg(feature = "ros2")]
 pub mod tf;
 #[cfg(feature = "ros2")]
+pub mod tf_tree;
+#[cfg(feature = "ros2")]
 pub mod track;
 #[cfg(feature = "ros2")]
 mod writer;
 
 #[cfg(feature = "ros2")]
-pub use samples::{BagSamples, QUATERNION_NORM_TOLERANCE, REORDER_WINDOW};
+pub use samples::{BagSamples, QUATERNION_NORM_TOLERANCE, REORDER_WINDOW, unit_quaternion};
 #[cfg(feature = "ros2")]
 pub use writer::{
     BASELINE_SAMPLES, ContactMarkers, McapOptions, contact_markers, write_contacts_mcap, write_contacts_mcap_with,

@@ -156,7 +156,12 @@ pub(crate) fn finite3(v: [f64; 3], names: [&'static str; 3]) -> Result<Vector3<f
     Ok(Vector3::from(v))
 }
 
-pub(crate) fn unit_quaternion(xyzw: [f64; 4]) -> Result<UnitQuaternion<f64>, MessageFault> {
+/// The unit quaternion of a ROS `[x, y, z, w]`, normalized when its norm is
+/// within [`QUATERNION_NORM_TOLERANCE`] of 1.
+///
+/// # Errors
+/// A non-finite value, or a norm further from 1.
+pub fn unit_quaternion(xyzw: [f64; 4]) -> Result<UnitQuaternion<f64>, MessageFault> {
     let [x, y, z, w] = xyzw;
     let q = Quaternion::new(w, x, y, z);
     let norm = q.norm();

@@ -29,7 +29,7 @@
 //! the start of `/tf`, read until the chain connects (to the end when it
 //! never does: then the error names the frames present and their parents).
 
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::VecDeque;
 use std::path::PathBuf;
 
 use nalgebra::{Isometry3, Translation3};
@@ -39,6 +39,7 @@ use super::metadata::FileCompression;
 use super::msgs::{TF_MESSAGE, TransformStamped, decode_tf_message, nanos_to_secs, same_type};
 use super::samples::{finite3, unit_quaternion};
 use super::storage::{BagStorage, MessageStream, RawMessage, TopicRequest};
+use super::tf_tree::{Tree, frame_name};
 use super::track::{At, Coverage, MAX_GAP_NS, bracket};
 
 /// The dynamic transforms topic.
@@ -47,15 +48,8 @@ pub const TF_TOPIC: &str = "/tf";
 pub const TF_STATIC_TOPIC: &str = "/tf_static";
 /// How far (ns) past [`MAX_GAP_NS`] beyond a stamp `/tf` is read ahead.
 pub const LOOKAHEAD_NS: i64 = 100_000_000;
-/// Frames listed at most in an error.
-const MAX_FRAMES_LISTED: usize = 40;
 
 const TF_TYPES: &[&str] = &[TF_MESSAGE];
-
-/// A frame name as compared: without a leading `/`.
-fn frame_name(name: &str) -> &str {
-    name.trim_start_matches('/')
-}
 
 /// One transform of a `/tf` message, owned.
 struct Transform {
@@ -168,84 +162,6 @@ impl TfReader {
     }
 }
 
-/// The frames seen and their parents (`None`: a root so far).
-#[derive(Default)]
-struct Tree {
-    parents: BTreeMap<String, Option<String>>,
-    /// Static edges: child → (parent, pose).
-    statics: BTreeMap<String, (String, Isometry3<f64>)>,
-}
-
-impl Tree {
-    fn frame(&mut self, name: &str) {
-        if !self.parents.contains_key(name) {
-            self.parents.insert(name.to_owned(), None);
-        }
-    }
-
-    /// Records `parent → child`; an error when `child` already has another parent.
-    fn edge(&mut self, parent: &str, child: &str, path: &std::path::Path, topic: &str) -> Result<(), BagError> {
-        self.frame(parent);
-        match self.parents.get(child).cloned().flatten() {
-            Some(p) if p != parent => Err(BagError::Options {
-                path: path.to_path_buf(),
-                reason: format!(
-                    "{topic}: frame {child} has two parents, {p} and {parent}; tf frames form a tree, so ftloc \
-                     cannot tell which chain is meant: record one parent per frame"
-                ),
-            }),
-            _ => {
-                self.parents.insert(child.to_owned(), Some(parent.to_owned()));
-                Ok(())
-            }
-        }
-    }
-
-    /// `frame`, its parent, its grandparent, ... up to a root.
-    fn ancestors(&self, frame: &str) -> Vec<String> {
-        let mut out = vec![frame.to_owned()];
-        while let Some(Some(parent)) = self.parents.get(out.last().map_or("", String::as_str)) {
-            if out.contains(parent) {
-                break; // a cycle: not a tree
-            }
-            out.push(parent.clone());
-        }
-        out
-    }
-
-    /// The chain from `world` to `sensor`: the frames from the sensor up to
-    /// the common ancestor, and from the world up to it (both ending there).
-    fn chain(&self, world: &str, sensor: &str) -> Option<(Vec<String>, Vec<String>)> {
-        let up_sensor = self.ancestors(sensor);
-        let up_world = self.ancestors(world);
-        let (i, j) = up_sensor
-            .iter()
-            .enumerate()
-            .find_map(|(i, f)| up_world.iter().position(|g| g == f).map(|j| (i, j)))?;
-        Some((up_sensor[..=i].to_vec(), up_world[..=j].to_vec()))
-    }
-
-    /// The frames for an error: `name (child of P)` or `name (root)`.
-    fn listing(&self) -> String {
-        if self.parents.is_empty() {
-            return "(no transforms at all)".to_owned();
-        }
-        let mut items: Vec<String> = self
-            .parents
-            .iter()
-            .take(MAX_FRAMES_LISTED)
-            .map(|(f, p)| match p {
-                Some(p) => format!("{f} (child of {p})"),
-                None => format!("{f} (root)"),
-            })
-            .collect();
-        if self.parents.len() > MAX_FRAMES_LISTED {
-            items.push(format!("... {} more", self.parents.len() - MAX_FRAMES_LISTED));
-        }
-        items.join(", ")
-    }
-}
-
 /// The pose of the sensor frame in the world frame from `/tf` and
 /// `/tf_static`, queried at non-decreasing wrench stamps.
 pub(crate) struct TfChain {
@@ -331,7 +247,8 @@ impl TfChain {
             let mut reader = TfReader::new(storage, name, use_record_time);
             while let Some(transforms) = reader.next_message() {
                 for t in transforms? {
-                    tree.edge(&t.parent, &t.child, &path, name)?;
+                    tree.edge(&t.parent, &t.child)
+                        .map_err(|other| two_parents(&path, name, &t.child, &other, &t.parent))?;
                     tree.statics.insert(t.child.clone(), (t.parent.clone(), t.pose));
                 }
             }
@@ -345,7 +262,8 @@ impl TfChain {
                     if tree.statics.contains_key(&t.child) {
                         continue;
                     }
-                    tree.edge(&t.parent, &t.child, &path, name)?;
+                    tree.edge(&t.parent, &t.child)
+                        .map_err(|other| two_parents(&path, name, &t.child, &other, &t.parent))?;
                 }
                 if tree.chain(world, sensor).is_some() {
                     break;
@@ -538,5 +456,16 @@ impl TfChain {
         };
         self.coverage.count(&at);
         Ok(at)
+    }
+}
+
+/// The error for a frame with two parents.
+fn two_parents(path: &std::path::Path, topic: &str, child: &str, parent: &str, other: &str) -> BagError {
+    BagError::Options {
+        path: path.to_path_buf(),
+        reason: format!(
+            "{topic}: frame {child} has two parents, {parent} and {other}; tf frames form a tree, so ftloc \
+             cannot tell which chain is meant: record one parent per frame"
+        ),
     }
 }

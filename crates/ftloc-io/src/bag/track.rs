@@ -25,7 +25,7 @@ pub use super::orientation::{HOLD_NS, MAX_GAP_NS};
 use super::samples::{Payload, TimedStream};
 
 /// A value that can be interpolated between two messages.
-pub(crate) trait Interpolate: Copy {
+pub trait Interpolate: Copy {
     /// The value a fraction `s` (0 to 1) of the way from `self` to `later`.
     fn interpolate(&self, later: &Self, s: f64) -> Self;
 }
@@ -59,7 +59,7 @@ impl Interpolate for Isometry3<f64> {
 
 /// A stream's value at one stamp.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum At<V> {
+pub enum At<V> {
     /// Interpolated (or a message's own value).
     Value(V),
     /// Before the stream's first message.
@@ -72,7 +72,7 @@ pub(crate) enum At<V> {
 
 impl<V> At<V> {
     /// The value, if there is one.
-    pub(crate) fn value(self) -> Option<V> {
+    pub fn value(self) -> Option<V> {
         match self {
             At::Value(v) => Some(v),
             _ => None,
@@ -83,12 +83,7 @@ impl<V> At<V> {
 /// The value at `t_ns` from the messages `prev` (the last at or before it)
 /// and `next` (the first after it): interpolated across gaps up to
 /// `MAX_GAP_NS`, held within `hold_ns` of a message.
-pub(crate) fn bracket<V: Interpolate>(
-    prev: Option<(i64, V)>,
-    next: Option<(i64, V)>,
-    t_ns: i64,
-    hold_ns: i64,
-) -> At<V> {
+pub fn bracket<V: Interpolate>(prev: Option<(i64, V)>, next: Option<(i64, V)>, t_ns: i64, hold_ns: i64) -> At<V> {
     match (prev, next) {
         (Some((t0, v0)), Some((t1, v1))) => {
             // t0 <= t_ns < t1

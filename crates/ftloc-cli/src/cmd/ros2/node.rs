@@ -7,21 +7,27 @@ use std::net::Ipv4Addr;
 use std::time::{Duration, Instant};
 
 use anyhow::anyhow;
+use ftloc_core::sample::ImuReading;
 use ftloc_core::{Sample, Wrench};
 use ftloc_io::bag::msgs::{Time, encode_marker_array, encode_point_stamped, encode_point_with_covariance};
-use ftloc_io::bag::{BASELINE_SAMPLES, contact_markers};
+use ftloc_io::bag::tf::{TF_STATIC_TOPIC, TF_TOPIC};
+use ftloc_io::bag::tf_tree::frame_name;
+use ftloc_io::bag::track::MAX_GAP_NS;
+use ftloc_io::bag::{BASELINE_SAMPLES, contact_markers, unit_quaternion};
 use ftloc_io::contact_json::ContactJson;
-use nalgebra::Vector3;
+use nalgebra::{Isometry3, Translation3, Vector3};
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
 use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
-use ros2_client::qos::{Durability, History};
+use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::{
     Context, Gid, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription,
 };
 use serde_json::json;
 
 use super::discovery::{Settings, ros_topic_of_dds};
-use super::wire::{EncodedCdr, WrenchStampedMsg};
+use super::join::{LOOKAHEAD_NS, LiveTrack, MotionJoin, PoseSource};
+use super::tf_live::TfBuffer;
+use super::wire::{EncodedCdr, ImuMsg, PoseStampedMsg, QuaternionMsg, TfMessageMsg, Vector3Msg, WrenchStampedMsg};
 use super::{DEFAULT_WRENCH_TOPIC, Ros2Args};
 use crate::cmd::stream::{LiveFormat, Output, Pipeline, Sink, ViewState};
 use crate::exit::RuntimeFailure;
@@ -61,17 +67,31 @@ fn runtime(what: &str, e: impl std::fmt::Display) -> anyhow::Error {
     anyhow!(RuntimeFailure(format!("{what}: {e}")))
 }
 
-fn subscribe(node: &mut Node, topic: &str, depth: usize) -> anyhow::Result<Subscription<WrenchStampedMsg>> {
-    let name = Name::parse(topic).map_err(|e| anyhow!("--topic {topic:?}: {e}"))?;
-    let qos = QosProfile::subscription_default()
+/// Sensor-data QoS: best effort, volatile, keep last `depth`.
+fn sensor_qos(depth: usize) -> QosProfile {
+    QosProfile::subscription_default()
         .reliability_best_effort()
         .durability(Durability::Volatile)
-        .history(History::KeepLast { depth });
+        .history(History::KeepLast { depth })
+}
+
+/// A subscription to `topic` of the ROS 2 type `package/msg/type_name`.
+fn subscribe_to<M: serde::de::DeserializeOwned + 'static>(
+    node: &mut Node,
+    topic: &str,
+    (package, type_name): (&str, &str),
+    qos: &QosProfile,
+) -> anyhow::Result<Subscription<M>> {
+    let name = Name::parse(topic).map_err(|e| anyhow!("topic {topic:?}: {e}"))?;
     let dds_topic = node
-        .create_topic(&name, MessageTypeName::new("geometry_msgs", "WrenchStamped"), &qos)
+        .create_topic(&name, MessageTypeName::new(package, type_name), qos)
         .map_err(|e| runtime(&format!("cannot create the DDS topic {topic}"), e))?;
-    node.create_subscription::<WrenchStampedMsg>(&dds_topic, None)
+    node.create_subscription::<M>(&dds_topic, None)
         .map_err(|e| runtime(&format!("cannot subscribe to {topic}"), e))
+}
+
+fn subscribe(node: &mut Node, topic: &str, depth: usize) -> anyhow::Result<Subscription<WrenchStampedMsg>> {
+    subscribe_to(node, topic, ("geometry_msgs", "WrenchStamped"), &sensor_qos(depth))
 }
 
 fn publisher(node: &mut Node, topic: &str, package: &str, type_name: &str) -> anyhow::Result<Publisher<EncodedCdr>> {
@@ -293,6 +313,248 @@ fn pick_topic(context: &Context, current: &str) -> Option<String> {
     }
 }
 
+/// The motion subscriptions (with `--payload`) and what they fed the join.
+struct MotionInputs {
+    imu: Option<(String, Subscription<ImuMsg>)>,
+    pose: Option<(String, Subscription<PoseStampedMsg>)>,
+    tf: Option<[Subscription<TfMessageMsg>; 2]>,
+    /// Motion messages with a non-finite value or a quaternion far from unit norm.
+    malformed: u64,
+    read_errors: u64,
+    /// The IMU's frame_id when it differs from the wrench frame (warned once).
+    imu_frame_warned: bool,
+    /// Whether a sample went on without its motion (warned once).
+    without_warned: bool,
+}
+
+/// Depth of the /tf subscriptions (a robot_state_publisher sends one
+/// message per joint group per cycle).
+const TF_DEPTH: usize = 1000;
+
+impl MotionInputs {
+    fn new(node: &mut Node, args: &Ros2Args) -> anyhow::Result<(Self, MotionJoin)> {
+        let imu = match &args.imu_topic {
+            Some(t) => Some((
+                t.clone(),
+                subscribe_to(node, t, ("sensor_msgs", "Imu"), &sensor_qos(args.queue_depth))?,
+            )),
+            None => None,
+        };
+        let pose = match &args.pose_topic {
+            Some(t) => Some((
+                t.clone(),
+                subscribe_to(node, t, ("geometry_msgs", "PoseStamped"), &sensor_qos(args.queue_depth))?,
+            )),
+            None => None,
+        };
+        let tf = match &args.world_frame {
+            Some(_) => {
+                let dynamic_qos = sensor_qos(TF_DEPTH);
+                // /tf_static is latched: reliable, transient local, so that the
+                // transforms sent before ftloc joined arrive too.
+                let static_qos = QosProfile::subscription_default()
+                    .reliability_reliable(WhenFull::DEFAULT)
+                    .durability(Durability::TransientLocal)
+                    .history(History::KeepLast { depth: TF_DEPTH });
+                Some([
+                    subscribe_to(node, TF_TOPIC, ("tf2_msgs", "TFMessage"), &dynamic_qos)?,
+                    subscribe_to(node, TF_STATIC_TOPIC, ("tf2_msgs", "TFMessage"), &static_qos)?,
+                ])
+            }
+            None => None,
+        };
+        let pose_source = match (&args.pose_topic, &args.world_frame) {
+            (Some(_), _) => Some(PoseSource::Topic(LiveTrack::default())),
+            (None, Some(world)) => Some(PoseSource::Tf(Box::new(TfBuffer::new(
+                world,
+                args.sensor_frame.as_deref(),
+            )))),
+            (None, None) => None,
+        };
+        let join = MotionJoin::new(imu.as_ref().map(|_| LiveTrack::default()), pose_source);
+        let inputs = Self {
+            imu,
+            pose,
+            tf,
+            malformed: 0,
+            read_errors: 0,
+            imu_frame_warned: false,
+            without_warned: false,
+        };
+        Ok((inputs, join))
+    }
+
+    fn register(&mut self, poll: &Poll) -> anyhow::Result<()> {
+        let registry = poll.registry();
+        let fail = |e| runtime("cannot poll a motion subscription", e);
+        if let Some((_, s)) = &mut self.imu {
+            registry.register(s, Token(2), Interest::READABLE).map_err(fail)?;
+        }
+        if let Some((_, s)) = &mut self.pose {
+            registry.register(s, Token(3), Interest::READABLE).map_err(fail)?;
+        }
+        if let Some([a, b]) = &mut self.tf {
+            registry.register(a, Token(4), Interest::READABLE).map_err(fail)?;
+            registry.register(b, Token(5), Interest::READABLE).map_err(fail)?;
+        }
+        Ok(())
+    }
+
+    /// Everything waiting on the motion topics, into the join.
+    fn take(&mut self, join: &mut MotionJoin, wrench_frame: &str) {
+        let read_error = |e: &dyn std::fmt::Display, errors: &mut u64| {
+            *errors += 1;
+            if *errors == 1 {
+                eprintln!("ftloc: warning: a motion message could not be read ({e}); counted as malformed");
+            }
+        };
+        if let (Some((topic, s)), Some(track)) = (&self.imu, join.imu.as_mut()) {
+            loop {
+                match s.take() {
+                    Ok(Some((m, _))) => {
+                        let reading = ImuReading {
+                            specific_force_in_sensor: Vector3::from(m.linear_acceleration.to_array()),
+                            angular_velocity_in_sensor: Vector3::from(m.angular_velocity.to_array()),
+                        };
+                        let finite = reading
+                            .specific_force_in_sensor
+                            .iter()
+                            .chain(reading.angular_velocity_in_sensor.iter())
+                            .all(|v| v.is_finite());
+                        if !finite {
+                            self.malformed += 1;
+                            continue;
+                        }
+                        if !self.imu_frame_warned
+                            && !wrench_frame.is_empty()
+                            && frame_name(&m.header.frame_id) != frame_name(wrench_frame)
+                        {
+                            self.imu_frame_warned = true;
+                            eprintln!(
+                                "ftloc: warning: {topic} is in frame {:?}, the wrenches in {wrench_frame:?}: ftloc takes \
+                                 the IMU's readings as the sensor frame's at the sensor origin (mount it there, or \
+                                 republish them in the sensor frame)",
+                                m.header.frame_id
+                            );
+                        }
+                        track.push(m.header.stamp.to_nanos(), reading);
+                    }
+                    Ok(None) => break,
+                    Err(e) => {
+                        read_error(&e, &mut self.read_errors);
+                        self.malformed += 1;
+                    }
+                }
+            }
+        }
+        if let (Some((_, s)), Some(PoseSource::Topic(track))) = (&self.pose, join.pose.as_mut()) {
+            loop {
+                match s.take() {
+                    Ok(Some((m, _))) => match isometry(m.pose.position, m.pose.orientation) {
+                        Some(pose) => track.push(m.header.stamp.to_nanos(), pose),
+                        None => self.malformed += 1,
+                    },
+                    Ok(None) => break,
+                    Err(e) => {
+                        read_error(&e, &mut self.read_errors);
+                        self.malformed += 1;
+                    }
+                }
+            }
+        }
+        if let (Some(subs), Some(PoseSource::Tf(tf))) = (&self.tf, join.pose.as_mut()) {
+            if !wrench_frame.is_empty() {
+                tf.set_sensor_frame(wrench_frame);
+            }
+            for (s, fixed) in subs.iter().zip([false, true]) {
+                loop {
+                    match s.take() {
+                        Ok(Some((m, _))) => {
+                            for t in m.transforms {
+                                match isometry(t.transform.translation, t.transform.rotation) {
+                                    Some(pose) => tf.push(
+                                        &t.header.frame_id,
+                                        &t.child_frame_id,
+                                        t.header.stamp.to_nanos(),
+                                        pose,
+                                        fixed,
+                                    ),
+                                    None => self.malformed += 1,
+                                }
+                            }
+                        }
+                        Ok(None) => break,
+                        Err(e) => {
+                            read_error(&e, &mut self.read_errors);
+                            self.malformed += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Warns once when a sample went on without its motion.
+    fn warn_without(&mut self, join: &MotionJoin) {
+        if self.without_warned || join.without_imu + join.without_pose == 0 {
+            return;
+        }
+        self.without_warned = true;
+        let what = match (&join.pose, join.without_pose > 0) {
+            (Some(PoseSource::Tf(tf)), true) => format!("no pose from /tf ({})", tf.describe()),
+            (Some(_), true) => format!("no pose on {}", self.pose.as_ref().map_or("", |(t, _)| t.as_str())),
+            _ => format!(
+                "no IMU reading on {}",
+                self.imu.as_ref().map_or("", |(t, _)| t.as_str())
+            ),
+        };
+        eprintln!(
+            "ftloc: warning: a wrench sample had {what} at its stamp (before the first message, in a gap of more \
+             than {} s, or more than {} s behind): such samples are skipped, not compensated with a guess \
+             (counted in the summary's motion.without_*)",
+            MAX_GAP_NS as f64 / 1e9,
+            LOOKAHEAD_NS as f64 / 1e9
+        );
+    }
+
+    /// The summary's `motion` object.
+    fn summary(&self, join: &MotionJoin, uncompensated: u64) -> serde_json::Value {
+        let (tf_received, tf_refused, chain) = match &join.pose {
+            Some(PoseSource::Tf(tf)) => (Some(tf.received), Some(tf.refused), Some(tf.describe())),
+            _ => (None, None, None),
+        };
+        let pose_track = match &join.pose {
+            Some(PoseSource::Topic(t)) => Some(t),
+            _ => None,
+        };
+        json!({
+            "imu_topic": self.imu.as_ref().map(|(t, _)| t),
+            "imu_received": join.imu.as_ref().map(|t| t.received),
+            "imu_out_of_order": join.imu.as_ref().map(|t| t.out_of_order),
+            "pose_topic": self.pose.as_ref().map(|(t, _)| t),
+            "pose_received": pose_track.map(|t| t.received),
+            "pose_out_of_order": pose_track.map(|t| t.out_of_order),
+            "tf_received": tf_received,
+            "tf_refused": tf_refused,
+            "tf_chain": chain,
+            "malformed": self.malformed,
+            "without_imu": join.without_imu,
+            "without_pose": join.without_pose,
+            "uncompensated": uncompensated,
+        })
+    }
+}
+
+/// A pose from a position and a ROS quaternion (`None`: non-finite, or a
+/// quaternion far from unit norm).
+fn isometry(position: Vector3Msg, q: QuaternionMsg) -> Option<Isometry3<f64>> {
+    let p = Vector3::from(position.to_array());
+    let rotation = unit_quaternion([q.x, q.y, q.z, q.w]).ok()?;
+    p.iter()
+        .all(|v| v.is_finite())
+        .then(|| Isometry3::from_parts(Translation3::from(p), rotation))
+}
+
 /// Runs the node until `--duration`, Ctrl-C or SIGTERM.
 pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
     for w in &settings.warnings {
@@ -305,6 +567,18 @@ pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
         } else {
             LiveFormat::Jsonl
         });
+    let mut pipeline = Pipeline::new(&args.estimator, (1e-9, 1e-12))?;
+    if let Some(path) = &args.payload {
+        let payload = ftloc_io::payload_json::read_payload(path)?;
+        if payload.inertia_kgm2.is_none() {
+            eprintln!(
+                "ftloc: warning: {} has no inertia_kgm2, so the tool's rotational terms (I α + ω × I ω) stay in the \
+                 data; calibrate them from free motion with `ftloc calibrate`",
+                path.display()
+            );
+        }
+        pipeline = pipeline.with_payload(payload)?;
+    }
     let mut builder = DomainParticipantBuilder::new(settings.domain_id);
     if settings.localhost_only {
         builder = builder.with_only_networks([Ipv4Addr::LOCALHOST]);
@@ -324,14 +598,15 @@ pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
     let publishers = Publishers::new(&mut node)?;
     let mut topic = args.topic.clone().unwrap_or_else(|| DEFAULT_WRENCH_TOPIC.to_string());
     let mut subscription = subscribe(&mut node, &topic, args.queue_depth)?;
+    let (mut motion, mut join) = MotionInputs::new(&mut node, &args)?;
     let mut poll = Poll::new().map_err(|e| runtime("cannot poll", e))?;
     const WRENCH: Token = Token(1);
     poll.registry()
         .register(&mut subscription, WRENCH, Interest::READABLE)
         .map_err(|e| runtime("cannot poll the subscription", e))?;
+    motion.register(&poll)?;
     let mut events = Events::with_capacity(16);
 
-    let mut pipeline = Pipeline::new(&args.estimator, (1e-9, 1e-12))?;
     let mut sink = RosSink {
         out: Output::new(format),
         publishers,
@@ -377,8 +652,11 @@ pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
         {
             return Err(runtime("polling the DDS subscription failed", e));
         }
+        sink.arrived = Instant::now();
         // Edge-triggered: take everything that is there (also on a timeout,
-        // which costs one empty take).
+        // which costs one empty take). The motion first: it may settle
+        // samples already waiting.
+        motion.take(&mut join, &sink.frame_id);
         loop {
             let (message, info) = match subscription.take() {
                 Ok(Some(m)) => m,
@@ -419,10 +697,15 @@ pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
                 }
                 sink.frame_id = message.header.frame_id;
             }
-            let sample = Sample::new((ns - t0) as f64 / 1e9, Wrench::new(force, torque));
-            sink.push_ring(sample);
-            pipeline.push(sample, 0, &mut sink)?;
+            join.push(ns, Sample::new((ns - t0) as f64 / 1e9, Wrench::new(force, torque)));
+            if join.waiting() > 1 {
+                // A motion message may have come in meanwhile.
+                motion.take(&mut join, &sink.frame_id);
+            }
+            feed(&mut join, false, &mut pipeline, &mut sink)?;
         }
+        feed(&mut join, false, &mut pipeline, &mut sink)?;
+        motion.warn_without(&join);
         if args.topic.is_none() && counters.received == 0 && last_discovery.elapsed() >= DISCOVERY_INTERVAL {
             last_discovery = Instant::now();
             if let Some(found) = pick_topic(&context, &topic) {
@@ -436,12 +719,17 @@ pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
             }
         }
     }
-    // Contacts still open are closed now, not by a message.
+    // The motion that came meanwhile, then every waiting sample; contacts
+    // still open are closed now, not by a message.
     sink.arrived = Instant::now();
+    motion.take(&mut join, &sink.frame_id);
+    feed(&mut join, true, &mut pipeline, &mut sink)?;
+    motion.warn_without(&join);
     pipeline.finish(&mut sink)?;
     let elapsed = started.elapsed().as_secs_f64();
     let streaming_secs = first_arrival.map_or(0.0, |t| t.elapsed().as_secs_f64());
     let (n, sum, max) = sink.close_latency;
+    let motion_summary = (args.payload.is_some()).then(|| motion.summary(&join, pipeline.uncompensated()));
     sink.out.summary(json!({
         "received": counters.received,
         "accepted": pipeline.samples,
@@ -467,12 +755,23 @@ pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
         "elapsed_secs": elapsed,
         "samples_per_sec": pipeline.samples as f64 / streaming_secs.max(1e-9),
         "noise": pipeline.noise_json(),
+        "payload": args.payload.as_ref().map(|p| p.display().to_string()),
+        "motion": motion_summary,
         "stopped": stopped,
         "topic": topic,
         "domain_id": settings.domain_id,
         "discovery": settings.range,
         "source": format!("ros2://{topic}"),
     }))
+}
+
+/// The samples whose motion is settled, through the pipeline.
+fn feed(join: &mut MotionJoin, flush: bool, pipeline: &mut Pipeline, sink: &mut RosSink) -> anyhow::Result<()> {
+    while let Some((_, sample)) = join.pop(flush) {
+        sink.push_ring(sample);
+        pipeline.push(sample, 0, sink)?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
