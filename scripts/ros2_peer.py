@@ -25,6 +25,16 @@ simulate`) as geometry_msgs/msg/WrenchStamped at its own rate with stamps
   stamped inside a contact, at most 10 per second of wall time;
 * the summary line: everything received, no loss, the SIGINT seen.
 
+With `--motion imu|pose|tf` and `--payload` (a moving robot: `ftloc simulate
+moving-contacts`) the peer also publishes the sensor's motion at each
+wrench's stamp, after the wrench: sensor_msgs/msg/Imu (the log's ax..az,
+wx..wz), or geometry_msgs/msg/PoseStamped (qw..qz, px..pz), or the pose as
+tf: /tf_static world -> base_link (a fixed offset) and /tf base_link ->
+the wrench frame. ftloc runs with --payload and --imu-topic, --pose-topic or
+--world-frame; the reference is `ftloc live --replay --payload` on a CSV of
+the same columns, and each contact must also lie within 3 combined standard
+deviations of the one `ftloc locate --payload` finds over the same span.
+
 Prints one JSON report on stdout; exit 0 when every check passes, 1 with
 the failed checks otherwise, 3 when a setup step fails. Only 127.0.0.1.
 """
@@ -37,6 +47,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 
@@ -63,17 +74,91 @@ def net_interfaces():
         return sorted(line.split(":")[0].strip() for line in f.readlines()[2:])
 
 
-def read_csv(path):
-    """(t, fx, fy, fz, tx, ty, tz) rows of a wrench log CSV with a header."""
-    rows = []
+WRENCH_COLUMNS = ("t", "fx", "fy", "fz", "tx", "ty", "tz")
+MOTION_COLUMNS = {
+    "none": (),
+    "imu": ("ax", "ay", "az", "wx", "wy", "wz"),
+    "pose": ("qw", "qx", "qy", "qz", "px", "py", "pz"),
+}
+MOTION_COLUMNS["tf"] = MOTION_COLUMNS["pose"]
+IMU_TOPIC = "/ft_sensor/imu"
+POSE_TOPIC = "/ft_sensor/pose"
+WORLD_FRAME = "world"
+BASE_FRAME = "base_link"
+# world_from_base for /tf_static: 0.3 m up and 0.1 m aside, turned 30 deg about z.
+BASE_IN_WORLD = ((0.1, 0.0, 0.3), (math.cos(math.pi / 12), 0.0, 0.0, math.sin(math.pi / 12)))
+
+
+def read_csv(path, motion="none"):
+    """Rows (t, fx, fy, fz, tx, ty, tz) of a wrench log CSV with a header,
+    and the rows of its motion columns (empty tuples without motion)."""
+    rows, motion_rows = [], []
     with open(path, newline="") as f:
         reader = csv.reader(f)
         header = next(reader)
-        idx = [header.index(c) for c in ("t", "fx", "fy", "fz", "tx", "ty", "tz")]
+        idx = [header.index(c) for c in WRENCH_COLUMNS]
+        midx = [header.index(c) for c in MOTION_COLUMNS[motion]]
         for row in reader:
             if row and not row[0].startswith("#"):
                 rows.append([float(row[i]) for i in idx])
-    return rows
+                motion_rows.append(tuple(float(row[i]) for i in midx))
+    return rows, motion_rows
+
+
+def write_csv(path, rows, motion_rows, motion):
+    """The columns ftloc gets over DDS, as a CSV for the references."""
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(WRENCH_COLUMNS + MOTION_COLUMNS[motion])
+        for r, mr in zip(rows, motion_rows):
+            w.writerow([repr(x) for x in list(r) + list(mr)])
+
+
+def qmul(a, b):
+    """Hamilton product of (w, x, y, z) quaternions."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    )
+
+
+def qconj(q):
+    return (q[0], -q[1], -q[2], -q[3])
+
+
+def rotate(q, v):
+    return qmul(qmul(q, (0.0,) + tuple(v)), qconj(q))[1:]
+
+
+def base_from_sensor(q_ws, p_ws):
+    """base_from_sensor = world_from_base^-1 * world_from_sensor, as (p, q)."""
+    p_wb, q_wb = BASE_IN_WORLD
+    q_bw = qconj(q_wb)
+    d = [p_ws[i] - p_wb[i] for i in range(3)]
+    return rotate(q_bw, d), qmul(q_bw, q_ws)
+
+
+def motion_messages(motion, stamp, frame_id, mr):
+    """The (writer key, message) pairs of one row's motion."""
+    if motion == "imu":
+        ax, ay, az, wx, wy, wz = mr
+        return [("imu", m.Imu(header=m.Header(stamp=stamp, frame_id=frame_id),
+                              angular_velocity=m.Vector3(wx, wy, wz), linear_acceleration=m.Vector3(ax, ay, az)))]
+    if motion == "pose":
+        qw, qx, qy, qz, px, py, pz = mr
+        return [("pose", m.PoseStamped(header=m.Header(stamp=stamp, frame_id=WORLD_FRAME),
+                                       pose=m.Pose(position=m.Point(px, py, pz), orientation=m.Quaternion(qx, qy, qz, qw))))]
+    if motion == "tf":
+        qw, qx, qy, qz, px, py, pz = mr
+        p, q = base_from_sensor((qw, qx, qy, qz), (px, py, pz))
+        t = m.TransformStamped(header=m.Header(stamp=stamp, frame_id=BASE_FRAME), child_frame_id=frame_id,
+                               transform=m.Transform(translation=m.Vector3(*p), rotation=m.Quaternion(q[1], q[2], q[3], q[0])))
+        return [("tf", m.TFMessage(transforms=[t]))]
+    return []
 
 
 class Collector(threading.Thread):
@@ -103,11 +188,29 @@ class Collector(threading.Thread):
             return len(self.got[name])
 
 
-def participant_and_entities(domain_id, wrench_topic):
+def participant_and_entities(domain_id, wrench_topic, motion="none", frame_id=""):
     dp = DomainParticipant(domain_id)
     # Best effort, keep last: what a sensor driver offers.
     wrench_qos = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(1000), Policy.Durability.Volatile)
     writer = DataWriter(dp, Topic(dp, m.dds_topic(wrench_topic), m.WrenchStamped), qos=wrench_qos)
+    motion_writers = {}
+    if motion == "imu":
+        motion_writers["imu"] = DataWriter(dp, Topic(dp, m.dds_topic(IMU_TOPIC), m.Imu), qos=wrench_qos)
+    elif motion == "pose":
+        motion_writers["pose"] = DataWriter(dp, Topic(dp, m.dds_topic(POSE_TOPIC), m.PoseStamped), qos=wrench_qos)
+    elif motion == "tf":
+        # What tf2's broadcasters offer: /tf reliable volatile, /tf_static reliable transient local (latched).
+        tf_qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
+                     Policy.History.KeepLast(100), Policy.Durability.Volatile)
+        static_qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
+                         Policy.History.KeepLast(1), Policy.Durability.TransientLocal)
+        motion_writers["tf"] = DataWriter(dp, Topic(dp, m.dds_topic("/tf"), m.TFMessage), qos=tf_qos)
+        motion_writers["tf_static"] = DataWriter(dp, Topic(dp, m.dds_topic("/tf_static"), m.TFMessage), qos=static_qos)
+        # Sent before ftloc matches: it must arrive through the durability.
+        p_wb, q_wb = BASE_IN_WORLD
+        motion_writers["tf_static"].write(m.TFMessage(transforms=[m.TransformStamped(
+            header=m.Header(stamp=m.stamp_of(0), frame_id=WORLD_FRAME), child_frame_id=BASE_FRAME,
+            transform=m.Transform(translation=m.Vector3(*p_wb), rotation=m.Quaternion(q_wb[1], q_wb[2], q_wb[3], q_wb[0])))]))
     out_qos = Qos(
         Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
         Policy.History.KeepLast(100),
@@ -121,23 +224,24 @@ def participant_and_entities(domain_id, wrench_topic):
             dp, Topic(dp, m.dds_topic("/ftloc/running/contact_pose"), m.PoseWithCovarianceStamped), qos=out_qos
         ),
     }
-    return dp, writer, readers
+    return dp, writer, readers, motion_writers
 
 
-def wait_matched(writer, readers, timeout_s):
-    """Until ftloc's subscription and its three publishers are matched."""
+def wait_matched(writer, readers, timeout_s, motion_writers=()):
+    """Until ftloc's subscriptions and its publishers are matched."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        w = writer.get_publication_matched_status().current_count
+        w = [x.get_publication_matched_status().current_count for x in [writer, *motion_writers]]
         r = [rd.get_subscription_matched_status().current_count for rd in readers.values()]
-        if w >= 1 and all(x >= 1 for x in r):
+        if all(x >= 1 for x in w) and all(x >= 1 for x in r):
             return True
         time.sleep(0.05)
     return False
 
 
-def publish(writer, rows, rate_hz, base_ns, frame_id, sent_at):
-    """Publishes the rows paced at rate_hz; sent_at[stamp_ns] = perf_counter."""
+def publish(writer, rows, rate_hz, base_ns, frame_id, sent_at, motion="none", motion_rows=None, motion_writers=None):
+    """Publishes the rows paced at rate_hz, each row's motion message after
+    its wrench; sent_at[stamp_ns] = perf_counter."""
     t0_row = rows[0][0]
     start = time.perf_counter()
     period = 1.0 / rate_hz
@@ -156,6 +260,9 @@ def publish(writer, rows, rate_hz, base_ns, frame_id, sent_at):
         )
         writer.write(msg)
         sent_at[ns] = time.perf_counter()
+        if motion != "none":
+            for key, message in motion_messages(motion, m.stamp_of(ns), frame_id, motion_rows[k]):
+                motion_writers[key].write(message)
     return time.perf_counter() - start, behind_max
 
 
@@ -179,9 +286,10 @@ def stop_ftloc(proc, timeout_s=15):
     return contacts, summary, proc.returncode, err
 
 
-def replay(ftloc, csv_path):
+def replay(ftloc, csv_path, payload=None):
+    extra = ["--payload", payload] if payload else []
     out = subprocess.run(
-        [ftloc, "live", "--replay", csv_path, "--speed", "0", "--format", "jsonl"],
+        [ftloc, "live", "--replay", csv_path, "--speed", "0", "--format", "jsonl"] + extra,
         capture_output=True,
         text=True,
         check=True,
@@ -219,7 +327,12 @@ def main():
     ap.add_argument("--domain", type=int, default=0, help="the peer's DDS domain")
     ap.add_argument("--ftloc-domain", type=int, help="ROS_DOMAIN_ID for ftloc (default: --domain)")
     ap.add_argument("--timeout", type=float, default=30.0, help="seconds to wait for matching and for the contacts")
+    ap.add_argument("--motion", choices=sorted(MOTION_COLUMNS), default="none",
+                    help="also publish the sensor's motion from the CSV's columns (needs --payload)")
+    ap.add_argument("--payload", help="the payload JSON for ftloc --payload")
     args = ap.parse_args()
+    if (args.motion == "none") != (args.payload is None):
+        ap.error("--motion and --payload go together")
     names = net_interfaces()
     if names != ["lo"]:
         print(json.dumps({"setup": "interfaces %s: run inside a network namespace holding only lo" % names}))
@@ -233,28 +346,56 @@ def main():
             failures.append(what)
         return ok
 
-    rows = read_csv(args.csv)
-    expected = replay(args.ftloc, args.csv)
+    rows, motion_rows = read_csv(args.csv, args.motion)
+    reference_csv = args.csv
+    located = None
+    if args.motion != "none":
+        # The references see exactly the columns ftloc gets over DDS.
+        reference_csv = os.path.join(tempfile.mkdtemp(prefix="ftloc-peer-"), "sent.csv")
+        write_csv(reference_csv, rows, motion_rows, args.motion)
+        located = locate(args.ftloc, reference_csv, args.payload)
+    expected = replay(args.ftloc, reference_csv, args.payload)
     report["expected_contacts"] = len(expected)
 
     env_extra = ["--topic", args.topic] if args.ftloc_topic else []
+    env_extra += {
+        "none": [],
+        "imu": ["--imu-topic", IMU_TOPIC],
+        "pose": ["--pose-topic", POSE_TOPIC],
+        "tf": ["--world-frame", WORLD_FRAME],
+    }[args.motion]
+    if args.payload:
+        env_extra += ["--payload", args.payload]
     os.environ["ROS_DOMAIN_ID"] = str(args.domain if args.ftloc_domain is None else args.ftloc_domain)
     limit = 3 * args.timeout + 2 * len(rows) / args.rate + 10
     proc = start_ftloc(args.ftloc, env_extra, limit)
     try:
-        run_checks(args, rows, expected, proc, report, check, failures)
+        run_checks(args, (rows, motion_rows), (expected, located), proc, report, check, failures)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
 
 
+def locate(ftloc, csv_path, payload):
+    """`ftloc locate --payload` on the CSV: the batch reference."""
+    out = subprocess.run(
+        [ftloc, "locate", csv_path, "--payload", payload, "--format", "json"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    return json.loads(out)["contacts"]
+
+
 def run_checks(args, rows, expected, proc, report, check, failures):
-    dp, writer, readers = participant_and_entities(args.domain, args.topic)
+    rows, motion_rows = rows
+    expected, located = expected
+    dp, writer, readers, motion_writers = participant_and_entities(args.domain, args.topic, args.motion, args.frame_id)
     collector = Collector(readers)
     collector.start()
     t_match = time.perf_counter()
-    if not wait_matched(writer, readers, args.timeout):
+    if not wait_matched(writer, readers, args.timeout, list(motion_writers.values())):
         contacts, summary, rc, err = stop_ftloc(proc)
         report.update(
             setup="no match with ftloc within %s s" % args.timeout, summary=summary, ftloc_exit=rc, ftloc_stderr=err[-2000:]
@@ -265,7 +406,7 @@ def run_checks(args, rows, expected, proc, report, check, failures):
     time.sleep(0.3)  # discovery of the reverse paths settles
     sent_at = {}
     report["publish_secs"], report["publish_behind_max_secs"] = publish(
-        writer, rows, args.rate, args.base_ns, args.frame_id, sent_at
+        writer, rows, args.rate, args.base_ns, args.frame_id, sent_at, args.motion, motion_rows, motion_writers
     )
     deadline = time.monotonic() + args.timeout
     while time.monotonic() < deadline and min(collector.count(k) for k in ("contact", "markers")) < len(expected):
@@ -286,12 +427,34 @@ def run_checks(args, rows, expected, proc, report, check, failures):
         check(summary.get("lost") == 0, "summary.lost = %s" % summary.get("lost"))
         check(summary.get("frame_id") == args.frame_id, "summary.frame_id = %r" % summary.get("frame_id"))
         check(summary.get("topic") == args.topic, "summary.topic = %r" % summary.get("topic"))
+        if args.motion != "none":
+            mo = summary.get("motion") or {}
+            report["motion_summary"] = mo
+            received = {"imu": "imu_received", "pose": "pose_received", "tf": "tf_received"}[args.motion]
+            sent = len(rows) + (1 if args.motion == "tf" else 0)  # and the one /tf_static
+            check(mo.get(received) == sent, "summary.motion.%s = %s of %s" % (received, mo.get(received), sent))
+            check(mo.get("without_imu") == 0 and mo.get("without_pose") == 0 and mo.get("uncompensated") == 0,
+                  "samples without their motion: %s" % mo)
+            check(mo.get("malformed") == 0, "summary.motion.malformed = %s" % mo.get("malformed"))
+            if args.motion == "tf":
+                chain = "%s → %s → %s" % (WORLD_FRAME, BASE_FRAME, args.frame_id)
+                check(mo.get("tf_chain") == "chain " + chain, "summary.motion.tf_chain = %r" % mo.get("tf_chain"))
     check(len(contacts) == len(expected), "%d contacts on stdout, ftloc live --replay finds %d" % (len(contacts), len(expected)))
 
     truth = None
     if args.truth:
         with open(args.truth) as f:
-            truth = [e["point_in_sensor"] for e in json.load(f)["events"]]
+            truth = [(e["t_start"], e["t_end"], e["point_in_sensor"]) for e in json.load(f)["events"]
+                     if e.get("kind") != "motion" and e.get("point_in_sensor") is not None]
+
+    def overlapping(items, c):
+        """The item whose span overlaps the contact's most."""
+        best, best_overlap = None, 0.0
+        for a, b, value in items:
+            overlap = min(b, c["t_end"]) - max(a, c["t_start"])
+            if overlap > best_overlap:
+                best, best_overlap = value, overlap
+        return best
 
     by_stamp = {name: {m.ns_of(s.header.stamp if name != "markers" else s.markers[0].header.stamp): (at, s)
                        for at, s in got[name] if name != "markers" or s.markers}
@@ -312,11 +475,18 @@ def run_checks(args, rows, expected, proc, report, check, failures):
         rec["point"] = c["point"]
         rec["vs_replay_in_std"] = max(diff)
         check(max(diff) < 1e-3, "contact %d: point %s, replay %s" % (k, c["point"], e["point"]))
-        if truth is not None and k <= len(truth):
-            rec["truth_d2"] = mahalanobis2(c["point"], truth[k - 1], c["covariance"])
-            err = math.dist(c["point"], truth[k - 1])
+        true_point = overlapping(truth, c) if truth is not None else None
+        if true_point is not None:
+            rec["truth_d2"] = mahalanobis2(c["point"], true_point, c["covariance"])
+            err = math.dist(c["point"], true_point)
             rec["truth_error_m"] = err
-            check(err < GROSS_ERROR_M, "contact %d: %.4f m from the truth %s" % (k, err, truth[k - 1]))
+            check(err < GROSS_ERROR_M, "contact %d: %.4f m from the truth %s" % (k, err, true_point))
+        if located is not None:
+            batch = overlapping([(x["t_start"], x["t_end"], x) for x in located if x["point"]], c)
+            if check(batch is not None, "contact %d at %s..%s: locate --payload finds none there" % (k, c["t_start"], c["t_end"])):
+                z = max(abs(c["point"][i] - batch["point"][i]) / math.hypot(c["std"][i], batch["std"][i]) for i in range(3))
+                rec["vs_locate_in_std"] = z
+                check(z < 3.0, "contact %d: point %s, locate --payload %s (%.1f sd)" % (k, c["point"], batch["point"], z))
         # PointStamped
         hit = by_stamp["contact"].get(stamp)
         if check(hit is not None, "contact %d: no PointStamped stamped %d" % (k, stamp)):
@@ -366,15 +536,19 @@ def run_checks(args, rows, expected, proc, report, check, failures):
     report["running_estimates"] = len(running)
     check(len(running) > 0, "no running estimate on /ftloc/running/contact_pose")
     spans = [(args.base_ns + round(c["t_start"] * 1e9), args.base_ns + round(c["t_end"] * 1e9)) for c in contacts]
+    # The detector holds a contact open for its debounce (min_quiet_secs,
+    # 15 ms) after the last active sample, and the reported t_end may be
+    # refined back from there: running estimates may come up to 50 ms later.
+    debounce_ns = 50_000_000
     for at, pw in running:
         ns = m.ns_of(pw.header.stamp)
-        check(any(a <= ns <= b for a, b in spans), "running estimate stamped %d outside every contact" % ns)
+        check(any(a <= ns <= b + debounce_ns for a, b in spans), "running estimate stamped %d outside every contact" % ns)
         check(pw.header.frame_id == args.frame_id, "running estimate frame %r" % pw.header.frame_id)
     # At most 10 a second of wall time (the rate limit); the log is played in
     # real time, so a contact of d seconds gets at most 10 d + 1 of them (+1
     # for the jitter of the sample that triggers each).
     for (a, b), c in zip(spans, contacts):
-        n = sum(1 for _, pw in running if a <= m.ns_of(pw.header.stamp) <= b)
+        n = sum(1 for _, pw in running if a <= m.ns_of(pw.header.stamp) <= b + debounce_ns)
         log_rate = (len(rows) - 1) / (rows[-1][0] - rows[0][0])
         limit = 10 * (c["t_end"] - c["t_start"]) * log_rate / args.rate + 2
         check(n <= limit, "%d running estimates in a contact of %.3f s (at most %.0f)" % (n, c["t_end"] - c["t_start"], limit))

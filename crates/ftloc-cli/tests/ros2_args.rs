@@ -48,3 +48,58 @@ fn bad_arguments_and_environment_exit_2_naming_the_fix() {
 fn without_the_feature_it_says_how_to_build_it() {
     assert_usage_error(&["--duration", "1"], &[], "--features ros2-live");
 }
+
+#[test]
+fn motion_flags_need_a_payload_and_a_payload_needs_motion() {
+    let dir = tempfile::tempdir().unwrap();
+    let payload = dir.path().join("payload.json");
+    std::fs::write(
+        &payload,
+        r#"{"mass_kg": 0.85, "com_m": [0.0, 0.0, 0.05], "force_bias_n": [0, 0, 0], "torque_bias_nm": [0, 0, 0]}"#,
+    )
+    .unwrap();
+    let payload = payload.to_str().unwrap();
+    assert_usage_error(
+        &["--payload", payload, "--duration", "1"],
+        &[],
+        "--payload needs the sensor's motion",
+    );
+    assert_usage_error(&["--imu-topic", "/imu", "--duration", "1"], &[], "--payload");
+    assert_usage_error(&["--sensor-frame", "ft", "--duration", "1"], &[], "--world-frame");
+    assert_usage_error(
+        &["--payload", payload, "--imu-topic", "/imu data"],
+        &[],
+        "not a ROS 2 topic name",
+    );
+    assert_usage_error(
+        &["--payload", payload, "--world-frame", "/ft", "--sensor-frame", "ft"],
+        &[],
+        "--world-frame and --sensor-frame are both",
+    );
+    assert_usage_error(
+        &["--payload", payload, "--pose-topic", "/pose", "--world-frame", "world"],
+        &[],
+        "cannot be used with",
+    );
+}
+
+#[cfg(feature = "ros2-live")]
+#[test]
+fn a_bad_payload_file_is_named_before_the_node_starts() {
+    let dir = tempfile::tempdir().unwrap();
+    let payload = dir.path().join("payload.json");
+    std::fs::write(&payload, r#"{"mass_kg": -1, "com_m": [0, 0, 0]}"#).unwrap();
+    let (code, stderr) = ros2(
+        &["--payload", payload.to_str().unwrap(), "--imu-topic", "/imu", "--duration", "1"],
+        &[],
+    );
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("payload.json"), "{stderr}");
+    let missing = dir.path().join("missing.json");
+    let (code, stderr) = ros2(
+        &["--payload", missing.to_str().unwrap(), "--imu-topic", "/imu", "--duration", "1"],
+        &[],
+    );
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("missing.json"), "{stderr}");
+}

@@ -100,15 +100,21 @@ fn run_peer(dir: &Path, extra: &[&str]) -> Option<(i32, Value, String)> {
     Some((out.status.code().unwrap_or(-1), report, stderr))
 }
 
-fn simulated_press() -> tempfile::TempDir {
+fn simulated(args: &[&str]) -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_ftloc"))
-        .args(["simulate", "press", "--seed", "1", "--out"])
+        .arg("simulate")
+        .args(args)
+        .arg("--out")
         .arg(dir.path())
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     dir
+}
+
+fn simulated_press() -> tempfile::TempDir {
+    simulated(&["press", "--seed", "1"])
 }
 
 fn assert_passed(code: i32, report: &Value, stderr: &str) {
@@ -184,4 +190,62 @@ fn another_domain_hears_nothing() {
     assert_eq!(report["ftloc_exit"], 0, "{report}");
     assert_eq!(report["summary"]["received"], 0, "{report}");
     assert_eq!(report["summary"]["domain_id"], 4, "{report}");
+}
+
+/// A moving robot: the first 7 s of `moving-contacts` (IMU and pose
+/// columns, payload with inertia), its motion published beside the
+/// wrenches as `mode` says; the peer checks the contacts against `ftloc
+/// live --replay --payload` (the same pipeline), `ftloc locate --payload`
+/// (within 3 sd) and the truth (1 mm), and that no sample went without its
+/// motion.
+fn moving_robot(mode: &str) -> Value {
+    let dir = simulated(&["moving-contacts", "--seed", "1", "--duration-secs", "7"]);
+    let payload = dir.path().join("payload.json");
+    let Some((code, report, stderr)) = run_peer(
+        dir.path(),
+        &[
+            "--rate",
+            "2000",
+            "--timeout",
+            "30",
+            "--motion",
+            mode,
+            "--payload",
+            payload.to_str().unwrap(),
+        ],
+    ) else {
+        return Value::Null;
+    };
+    println!("{}", serde_json::to_string_pretty(&report).unwrap());
+    assert_passed(code, &report, &stderr);
+    // Five presses start in the first 7 s, two of them while the wrist moves.
+    assert_eq!(report["expected_contacts"], 5, "{report}");
+    assert_eq!(report["summary"]["contacts"], 5, "{report}");
+    assert_eq!(report["summary"]["received"], 7001, "{report}");
+    report
+}
+
+#[test]
+fn a_moving_robot_with_an_imu_topic_is_compensated_live() {
+    let report = moving_robot("imu");
+    if !report.is_null() {
+        assert_eq!(report["motion_summary"]["imu_received"], 7001, "{report}");
+    }
+}
+
+#[test]
+fn a_moving_robot_with_a_pose_topic_is_compensated_live() {
+    let report = moving_robot("pose");
+    if !report.is_null() {
+        assert_eq!(report["motion_summary"]["pose_received"], 7001, "{report}");
+    }
+}
+
+#[test]
+fn a_moving_robot_with_the_pose_from_tf_is_compensated_live() {
+    let report = moving_robot("tf");
+    if !report.is_null() {
+        // 7001 /tf transforms and the one latched /tf_static.
+        assert_eq!(report["motion_summary"]["tf_received"], 7002, "{report}");
+    }
 }
