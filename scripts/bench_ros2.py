@@ -12,6 +12,11 @@ sample stamped t_end was written (which includes the end of the event
 being confirmed: the detector's quiet hold) with ftloc's own share
 (arrival of the closing sample to the messages handed to DDS).
 
+With `--motion imu` the log is `ftloc simulate moving-contacts` (a moving
+wrist) and each wrench is followed by its sensor_msgs/msg/Imu, ftloc running
+with `--payload payload.json --imu-topic ...`: twice the messages, and the
+join of the two streams (docs/ros2.md).
+
 Runs only inside a network namespace holding nothing but `lo`:
 
     unshare -n sh -c 'ip link set lo up && exec target/ros2-venv/bin/python \\
@@ -43,28 +48,41 @@ def process_cpu_secs(pid):
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def run_rate(ftloc, rate, seconds, timeout):
+def run_rate(ftloc, rate, seconds, timeout, motion="none"):
     tmp = tempfile.mkdtemp(prefix="ftloc-bench-ros2-")
+    scenario = "press" if motion == "none" else "moving-contacts"
     subprocess.run(
-        [ftloc, "simulate", "press", "--seed", "1", "--rate", str(rate), "--duration-secs", str(seconds), "--out", tmp],
+        [ftloc, "simulate", scenario, "--seed", "1", "--rate", str(rate), "--duration-secs", str(seconds), "--out", tmp],
         check=True,
         capture_output=True,
     )
     csv_path = os.path.join(tmp, "wrench.csv")
-    rows = peer.read_csv(csv_path)
-    expected = peer.replay(ftloc, csv_path)
-    proc = peer.start_ftloc(ftloc, [], 3 * timeout + 2 * seconds + 10)
+    rows, motion_rows = peer.read_csv(csv_path, motion)
+    payload = None
+    extra = []
+    if motion != "none":
+        payload = os.path.join(tmp, "payload.json")
+        sent_csv = os.path.join(tmp, "sent.csv")
+        peer.write_csv(sent_csv, rows, motion_rows, motion)
+        csv_path = sent_csv
+        extra = ["--payload", payload, "--imu-topic", peer.IMU_TOPIC]
+    expected = peer.replay(ftloc, csv_path, payload)
+    proc = peer.start_ftloc(ftloc, extra, 3 * timeout + 2 * seconds + 10)
     try:
-        dp, writer, readers = peer.participant_and_entities(0, "/force_torque_sensor_broadcaster/wrench")
+        dp, writer, readers, motion_writers = peer.participant_and_entities(
+            0, "/force_torque_sensor_broadcaster/wrench", motion, "ft_sensor_link"
+        )
         readers = {"contact": readers["contact"]}
         collector = peer.Collector(readers, idle_sleep_secs=0.001)  # 1 ms resolution, leaves the GIL to the publisher
         collector.start()
-        if not peer.wait_matched(writer, readers, timeout):
+        if not peer.wait_matched(writer, readers, timeout, list(motion_writers.values())):
             raise SystemExit("no match with ftloc within %s s" % timeout)
         time.sleep(0.3)
         sent_at = {}
         base_ns = 1_767_225_600_000_000_000
-        publish_secs, behind_max = peer.publish(writer, rows, rate, base_ns, "ft_sensor_link", sent_at)
+        publish_secs, behind_max = peer.publish(
+            writer, rows, rate, base_ns, "ft_sensor_link", sent_at, motion, motion_rows, motion_writers
+        )
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline and collector.count("contact") < sum(1 for e in expected if e["point"]):
             time.sleep(0.05)
@@ -87,9 +105,21 @@ def run_rate(ftloc, rate, seconds, timeout):
         and (c["point"] is None or max(abs(a - b) for a, b in zip(c["point"], e["point"])) < 1e-9)
         for c, e in zip(contacts, expected)
     )
+    diffs = [
+        max(abs(a - b) / sd for a, b, sd in zip(c["point"], e["point"], e["std"]))
+        for c, e in zip(contacts, expected)
+        if c["point"] is not None and e["point"] is not None
+    ]
+    mismatched = [
+        (e["t_start"], c["t_start"], e["point"] is None, c["point"] is None)
+        for c, e in zip(contacts, expected)
+        if abs(c["t_start"] - e["t_start"]) > 1e-6 or (c["point"] is None) != (e["point"] is None)
+    ]
     lat = sorted(latencies)
     return {
         "rate_hz": rate,
+        "motion": motion,
+        "motion_summary": summary and summary.get("motion"),
         "samples_sent": len(rows),
         "publisher_rate_hz": len(rows) / publish_secs,
         "publisher_behind_max_secs": behind_max,
@@ -101,6 +131,9 @@ def run_rate(ftloc, rate, seconds, timeout):
         "contacts": len(contacts),
         "contacts_replay": len(expected),
         "same_as_replay": same,
+        "max_point_diff_vs_replay_in_sd": max(diffs) if diffs else None,
+        "mismatched_vs_replay": mismatched[:10],
+        "observable_replay": sum(1 for e in expected if e["point"]),
         "points_received": len(latencies),
         "latency_secs": {
             "min": lat[0],
@@ -121,6 +154,7 @@ def main():
     ap.add_argument("--rates", default="1000,7000", help="comma-separated publishing rates (Hz)")
     ap.add_argument("--seconds", type=float, default=20.0, help="length of each log (s)")
     ap.add_argument("--timeout", type=float, default=20.0)
+    ap.add_argument("--motion", choices=["none", "imu"], default="none", help="also publish an Imu per wrench")
     args = ap.parse_args()
     ok, names = only_loopback()
     if not ok:
@@ -129,7 +163,7 @@ def main():
             "(unshare -n sh -c 'ip link set lo up && exec python scripts/bench_ros2.py ...')" % names
         )
     for rate in (float(r) for r in args.rates.split(",")):
-        print(json.dumps(run_rate(args.ftloc, rate, args.seconds, args.timeout)), flush=True)
+        print(json.dumps(run_rate(args.ftloc, rate, args.seconds, args.timeout, args.motion)), flush=True)
 
 
 if __name__ == "__main__":

@@ -342,6 +342,61 @@ fn moving_contacts_with_the_pose_only_are_located_within_1_5x_their_bound() {
 
 /// Checks the output of `ftloc calibrate` on `free-motion` against the
 /// truth (module docs): the failures and a one-line summary.
+/// The streaming pipeline (`ftloc live --replay --payload`: the code of
+/// `ftloc ros2 --payload`, which feeds it from topics) on the first 10 s of
+/// `moving-contacts` at 1 kHz and at 7 kHz, under the same checks as
+/// `locate` above: no event in free motion, every contact found once and
+/// located within 1.5x its bound. Its noise comes from the compensated
+/// warm-up (the IMU's noise reaches the wrench through the payload, and per
+/// sample it grows with the rate): from the raw wrench, 7 kHz made 44
+/// events for 15 contacts.
+#[test]
+fn the_streaming_pipeline_locates_moving_contacts_at_1_and_7_khz() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut failures = Vec::new();
+    for rate in ["1000", "7000"] {
+        let out_dir = dir.path().join(rate);
+        ftloc()
+            .args([
+                "simulate",
+                "moving-contacts",
+                "--seed",
+                "1",
+                "--duration-secs",
+                "10",
+                "--rate",
+                rate,
+            ])
+            .arg("--out")
+            .arg(&out_dir)
+            .assert()
+            .success();
+        let truth: Value = serde_json::from_slice(&std::fs::read(out_dir.join("truth.json")).unwrap()).unwrap();
+        let output = ftloc()
+            .args(["live", "--speed", "0", "--format", "jsonl", "--replay"])
+            .arg(out_dir.join("wrench.csv"))
+            .arg("--payload")
+            .arg(out_dir.join("payload.json"))
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+        let lines: Vec<Value> = String::from_utf8_lossy(&output.stdout)
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        let (contacts, summary): (Vec<Value>, Vec<Value>) = lines.into_iter().partition(|l| l.get("summary").is_none());
+        assert_eq!(summary[0]["summary"]["uncompensated"], 0, "{summary:?}");
+        let (fail, table, _) = check_located(
+            &format!("live --replay at {rate} Hz"),
+            &truth,
+            &serde_json::json!({ "contacts": contacts }),
+        );
+        eprintln!("{table}");
+        failures.extend(fail);
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 fn calibration_failures(truth: &Value, fit: &Value) -> (Vec<String>, String) {
     let p = &truth["payload"];
     let mut fail = Vec::new();

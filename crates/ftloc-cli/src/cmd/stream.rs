@@ -9,6 +9,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, anyhow};
 use ftloc_core::ContactResult;
+use ftloc_core::motion::Compensator;
 use ftloc_core::noise_estimate::estimate_noise_from_differences;
 use ftloc_core::payload::Payload;
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator};
@@ -171,11 +172,38 @@ impl Pipeline {
         }
     }
 
+    /// The warm-up's wrenches as the estimator will see them: with a
+    /// payload, compensated (its gravity and inertia removed), so that the
+    /// noise includes what the IMU's or the pose's noise adds through the
+    /// payload (at 7 kHz on `moving-contacts` the raw sensor noise alone
+    /// made 44 events for 15 contacts).
+    fn warmup_wrenches(&self, warm: &[Sample]) -> Vec<Wrench> {
+        let Some(payload) = self.payload else {
+            return warm.iter().map(|s| s.wrench).collect();
+        };
+        let motion = StreamingConfig::new(unreachable_noise()).motion;
+        let Ok(mut compensator) = Compensator::new(payload, motion) else {
+            return warm.iter().map(|s| s.wrench).collect();
+        };
+        let mut out = Vec::with_capacity(warm.len());
+        for s in warm {
+            if compensator.push(s).is_ok() {
+                while let Some(c) = compensator.pop() {
+                    out.push(c.wrench);
+                }
+            }
+        }
+        while let Some(c) = compensator.flush_next() {
+            out.push(c.wrench);
+        }
+        out
+    }
+
     /// Noise from the warm-up samples, floored at the quantisation step.
     fn estimate_noise(&self, warm: &[Sample]) -> NoiseModel {
         let (qf, qt) = self.resolution;
         let floor = |q: f64| q / 12f64.sqrt();
-        let wrenches: Vec<Wrench> = warm.iter().map(|s| s.wrench).collect();
+        let wrenches = self.warmup_wrenches(warm);
         let (f, t) = match estimate_noise_from_differences(&wrenches) {
             Ok(n) => (n.force_std_n(), n.torque_std_nm()),
             Err(e) => {
