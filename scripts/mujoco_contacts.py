@@ -193,7 +193,9 @@ def main():
             if step % decimate:
                 continue
             t = step * model.opt.timestep
-            wrench = np.array(data.sensordata[:6])
+            # MuJoCo gives the wrist's wrench on the tool; an F/T sensor reports
+            # the tool's wrench on it, the opposite.
+            wrench = -np.array(data.sensordata[:6])
             noisy = wrench + bias + rng.normal(0.0, 1.0, 6) * np.array([args.force_noise] * 3 + [args.torque_noise] * 3)
             rows.append((t, *noisy))
             for j in range(data.ncon):
