@@ -157,7 +157,7 @@ fn calibration_failures(truth: &Value, fit: &Value) -> Vec<String> {
     let mut failures = Vec::new();
     let mut within = |name: &str, got: f64, want: f64, sd: f64| {
         let z = (got - want) / sd;
-        if !(z.abs() <= 4.0) {
+        if z.is_nan() || z.abs() > 4.0 {
             failures.push(format!("{name}: {got} against MuJoCo's {want} (sd {sd}): z = {z:.2}"));
         }
     };
