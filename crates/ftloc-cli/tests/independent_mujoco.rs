@@ -237,7 +237,14 @@ fn mujoco_free_motion_calibrates_the_payload_and_leaves_no_event() {
 /// three contacts off by 1.0-3.7 mm with `--method lsq` sds of
 /// 0.03-0.08 mm and the flags `model_mismatch` and
 /// `second_contact_or_torsion` (robust: 1.0-1.4 mm, one of them with sds of
-/// 0.03-0.05 mm). The truth's own spread is 0.22-0.32 mm.
+/// 0.03-0.05 mm). The truth's own spread is 0.22-0.32 mm. The cause,
+/// measured with MuJoCo's `frameangacc` sensor: while the tool slides on
+/// the sphere it chatters, with angular accelerations of 25-48 rad/s² RMS
+/// (up to 107) that the gyro's 50 ms derivative misses almost entirely
+/// (its error is the whole signal), so `I α`, 0.01-0.02 N·m, stays in the
+/// torque: ten times its noise, and correlated. At the moves' ends the
+/// derivative's error is 1.4 rad/s² RMS (3.4 at most), coherent over tens
+/// of ms: the false events.
 #[test]
 #[ignore = "fails today: false events at the wrist's acceleration steps, contacts 1-4 mm off (see the doc comment)"]
 fn contacts_during_mujoco_motion_are_located() {
