@@ -233,7 +233,9 @@ fn mujoco_free_motion_calibrates_the_payload_and_leaves_no_event() {
 /// it. Measured on seed 1 (2026-12-16): 13 reports for 3 contacts (false
 /// events where the wrist's moves start and stop: the stiff weld rings at
 /// the acceleration steps and the gyro's 50 ms derivative does not follow
-/// it, and one in the first 60 ms: the log starts mid-motion), and the
+/// it; one of them in the first 60 ms, where the first move starts with a
+/// velocity step: a log that merely starts mid-motion gives none, checked
+/// on the free motion's second half), and the
 /// three contacts off by 1.0-3.7 mm with `--method lsq` sds of
 /// 0.03-0.08 mm and the flags `model_mismatch` and
 /// `second_contact_or_torsion` (robust: 1.0-1.4 mm, one of them with sds of
