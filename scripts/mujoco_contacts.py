@@ -28,13 +28,14 @@ does not matter to ftloc: a line of action is the same for (f, m) and
 (-f, -m).
 """
 
-import argparse
 import json
 import math
 import os
 
 import mujoco
 import numpy as np
+
+import mujoco_common
 
 SCENE = """
 <mujoco model="ftloc-tool">
@@ -149,12 +150,7 @@ def schedule(quiet_secs=0.4):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--force-noise", type=float, default=0.03, help="N per axis")
-    ap.add_argument("--torque-noise", type=float, default=0.0015, help="N*m per axis")
-    args = ap.parse_args()
+    args = mujoco_common.arguments(__doc__)
     os.makedirs(args.out, exist_ok=True)
     rng = np.random.default_rng(args.seed)
 
@@ -193,9 +189,7 @@ def main():
             if step % decimate:
                 continue
             t = step * model.opt.timestep
-            # MuJoCo gives the wrist's wrench on the tool; an F/T sensor reports
-            # the tool's wrench on it, the opposite.
-            wrench = -np.array(data.sensordata[:6])
+            wrench = mujoco_common.sensor_wrench(data.sensordata)
             noisy = wrench + bias + rng.normal(0.0, 1.0, 6) * np.array([args.force_noise] * 3 + [args.torque_noise] * 3)
             rows.append((t, *noisy))
             for j in range(data.ncon):

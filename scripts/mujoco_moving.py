@@ -30,13 +30,14 @@ centre of mass and inertia about it in sensor axes), the noise, and the
 contact events.
 """
 
-import argparse
 import json
 import math
 import os
 
 import mujoco
 import numpy as np
+
+import mujoco_common
 
 SCENE = """
 <mujoco model="ftloc-moving">
@@ -191,14 +192,13 @@ def contact_plan(start):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--force-noise", type=float, default=0.03, help="N per axis")
-    ap.add_argument("--torque-noise", type=float, default=0.0015, help="N*m per axis")
-    ap.add_argument("--accel-noise", type=float, default=0.01, help="m/s^2 per axis")
-    ap.add_argument("--gyro-noise", type=float, default=0.002, help="rad/s per axis")
-    args = ap.parse_args()
+    args = mujoco_common.arguments(
+        __doc__,
+        [
+        ("--accel-noise", 0.01, "m/s^2 per axis"),
+        ("--gyro-noise", 0.002, "rad/s per axis"),
+    ],
+    )
     os.makedirs(args.out, exist_ok=True)
     rng = np.random.default_rng(args.seed)
 
@@ -227,11 +227,7 @@ def main():
 
     def record(which, label):
         t = step * model.opt.timestep
-        reading = np.array(data.sensordata[:12])
-        # MuJoCo's force and torque sensors give the wrench the wrist (the
-        # parent) exerts on the tool; an F/T sensor reports the tool's wrench
-        # on it, the opposite (a tool at rest reads its weight, downward).
-        reading[:6] = -reading[:6]
+        reading = np.concatenate([mujoco_common.sensor_wrench(data.sensordata), data.sensordata[6:12]])
         noisy = reading + np.concatenate([bias, np.zeros(6)]) + rng.normal(0.0, 1.0, 12) * noise
         q = np.zeros(4)
         mujoco.mju_mat2Quat(q, data.site_xmat[site])

@@ -89,31 +89,20 @@ fn a_bad_payload_file_is_named_before_the_node_starts() {
     let dir = tempfile::tempdir().unwrap();
     let payload = dir.path().join("payload.json");
     std::fs::write(&payload, r#"{"mass_kg": -1, "com_m": [0, 0, 0]}"#).unwrap();
-    let (code, stderr) = ros2(
-        &[
-            "--payload",
-            payload.to_str().unwrap(),
-            "--imu-topic",
-            "/imu",
-            "--duration",
-            "1",
-        ],
-        &[],
-    );
-    assert_eq!(code, Some(2), "{stderr}");
-    assert!(stderr.contains("payload.json"), "{stderr}");
     let missing = dir.path().join("missing.json");
-    let (code, stderr) = ros2(
-        &[
-            "--payload",
-            missing.to_str().unwrap(),
-            "--imu-topic",
-            "/imu",
-            "--duration",
-            "1",
-        ],
-        &[],
-    );
-    assert_eq!(code, Some(2), "{stderr}");
-    assert!(stderr.contains("missing.json"), "{stderr}");
+    for (file, name) in [(&payload, "payload.json"), (&missing, "missing.json")] {
+        let (code, stderr) = ros2(
+            &[
+                "--payload",
+                file.to_str().unwrap(),
+                "--imu-topic",
+                "/imu",
+                "--duration",
+                "1",
+            ],
+            &[],
+        );
+        assert_eq!(code, Some(2), "{stderr}");
+        assert!(stderr.contains(name), "{stderr}");
+    }
 }
