@@ -415,9 +415,9 @@ def run_checks(args, rows, expected, proc, report, check, failures):
             # Best effort, as sensor drivers publish: on a loaded machine a
             # message may be dropped; allow 0.1 % (then the points are
             # compared with the replay less tightly, below).
-            got = mo.get(received) or 0
-            report["motion_lost"] = sent - got
-            check(sent - max(2, sent // 1000) <= got <= sent,
+            motion_got = mo.get(received) or 0
+            report["motion_lost"] = sent - motion_got
+            check(sent - max(2, sent // 1000) <= motion_got <= sent,
                   "summary.motion.%s = %s of %s" % (received, mo.get(received), sent))
             check(mo.get("without_imu") == 0 and mo.get("without_pose") == 0 and mo.get("uncompensated") == 0,
                   "samples without their motion: %s" % mo)
