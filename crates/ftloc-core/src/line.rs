@@ -140,6 +140,53 @@ mod tests {
     }
 
     #[test]
+    fn distance_projection_and_pitch_of_a_known_line() {
+        // A wrench with a couple h f about its line: the line still passes
+        // through p, and the pitch is h.
+        let p = Vector3::new(0.02, -0.01, 0.12);
+        let f = Vector3::new(0.0, 3.0, 4.0); // |f| = 5, u = (0, 0.6, 0.8)
+        let h = 0.01;
+        let wrench = Wrench::new(f, p.cross(&f) + h * f);
+        let line = LineOfAction::from_wrench(&wrench).unwrap();
+        assert_relative_eq!(line.pitch_m, h, epsilon = 1e-15);
+        assert!(line.distance_to(&p) < 1e-12);
+        // q is 0.3 m along the line from p and 0.05 m off it (along x, ⟂ u).
+        let u = f / 5.0;
+        let q = p + 0.3 * u + Vector3::new(0.05, 0.0, 0.0);
+        assert_relative_eq!(line.distance_to(&q), 0.05, epsilon = 1e-14);
+        assert_relative_eq!(line.project(&q), p + 0.3 * u, epsilon = 1e-14);
+        assert_relative_eq!(line.at(0.3), line.point + 0.3 * u, epsilon = 1e-15);
+        // Reversing the force reverses the direction, not the line or its pitch.
+        let reversed = LineOfAction::from_wrench(&Wrench::new(-f, -(p.cross(&f) + h * f))).unwrap();
+        assert_relative_eq!(reversed.direction, -u, epsilon = 1e-15);
+        assert_relative_eq!(reversed.point, line.point, epsilon = 1e-15);
+        assert_relative_eq!(reversed.pitch_m, h, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn the_angle_and_the_parallel_threshold() {
+        let x = LineOfAction {
+            point: Vector3::zeros(),
+            direction: Vector3::x(),
+            pitch_m: 0.0,
+        };
+        let tilted = |deg: f64| LineOfAction {
+            point: Vector3::new(0.0, 0.0, 0.1),
+            direction: Vector3::new(deg.to_radians().cos(), deg.to_radians().sin(), 0.0),
+            pitch_m: 0.0,
+        };
+        let c = closest_points(&x, &tilted(30.0), 0.0).unwrap();
+        assert_relative_eq!(c.angle_rad, 30f64.to_radians(), epsilon = 1e-14);
+        // 150° is 30° between the lines (directions up to sign).
+        let c = closest_points(&x, &tilted(150.0), 0.0).unwrap();
+        assert_relative_eq!(c.angle_rad, 30f64.to_radians(), epsilon = 1e-14);
+        assert_relative_eq!(c.distance_m, 0.1, epsilon = 1e-14);
+        // Below the threshold: no pair; above: a pair.
+        assert!(closest_points(&x, &tilted(1.0), 2f64.to_radians()).is_none());
+        assert!(closest_points(&x, &tilted(3.0), 2f64.to_radians()).is_some());
+    }
+
+    #[test]
     fn zero_and_nan_forces_are_errors() {
         let zero = Wrench::default();
         assert!(matches!(

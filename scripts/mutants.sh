@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Mutation testing of ftloc-core with cargo-mutants (docs/testing.md): each
+# mutant of the given files is built with the `mutants` profile and must make
+# a test of ftloc-core fail. Not in CI (about an hour for the five files of
+# issue 19 on the 2-core machine).
+#
+#   scripts/mutants.sh                                   # line, lsq, paper, robust, events/
+#   scripts/mutants.sh crates/ftloc-core/src/line.rs     # one file
+#   MUTANTS_ARGS="--list" scripts/mutants.sh             # list the mutants only
+#
+# Results: target/mutants/mutants.out/{caught,missed,timeout,unviable}.txt.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if ! command -v cargo-mutants >/dev/null; then
+  echo "scripts/mutants.sh: cargo-mutants is not installed; install it with: cargo install cargo-mutants --locked" >&2
+  exit 2
+fi
+files=("$@")
+if [ ${#files[@]} -eq 0 ]; then
+  files=(crates/ftloc-core/src/line.rs crates/ftloc-core/src/lsq.rs crates/ftloc-core/src/paper.rs
+         crates/ftloc-core/src/robust.rs 'crates/ftloc-core/src/events/*.rs')
+fi
+args=()
+for f in "${files[@]}"; do
+  args+=(--file "$f")
+done
+# shellcheck disable=SC2086
+exec cargo mutants --package ftloc-core --test-package ftloc-core --profile mutants \
+  --output target/mutants "${args[@]}" ${MUTANTS_ARGS:-}
