@@ -193,6 +193,14 @@ mod tests {
             LineOfAction::from_wrench(&zero),
             Err(CoreError::ZeroForce { .. })
         ));
+        // The documented bound: |f| < MIN_FORCE_N is refused, |f| = MIN_FORCE_N is not.
+        let at_bound = Wrench::new(Vector3::new(MIN_FORCE_N, 0.0, 0.0), Vector3::zeros());
+        assert!(LineOfAction::from_wrench(&at_bound).is_ok());
+        let below = Wrench::new(Vector3::new(0.5 * MIN_FORCE_N, 0.0, 0.0), Vector3::zeros());
+        assert!(matches!(
+            LineOfAction::from_wrench(&below),
+            Err(CoreError::ZeroForce { .. })
+        ));
         let nan = Wrench::new(Vector3::new(f64::NAN, 1.0, 0.0), Vector3::zeros());
         assert!(matches!(
             LineOfAction::from_wrench(&nan),
