@@ -78,7 +78,7 @@ pub use line::{ClosestPoints, LineOfAction, closest_points};
 pub use moments::WrenchMoments;
 pub use noise::NoiseModel;
 pub use payload::{Payload, PayloadFit, StaticPose, StaticPoseConfig, StaticPoseFinder};
-pub use pipeline::{ContactLocator, LocateConfig, Method, locate_all};
+pub use pipeline::{ContactLocator, LocateConfig, Method, Tapped, locate_all};
 pub use sample::{ImuReading, Sample, SampleCheck};
 pub use wrench::Wrench;
 

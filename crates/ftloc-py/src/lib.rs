@@ -161,6 +161,7 @@ fn _locate(py: Python<'_>, argv: Vec<String>, payload_json: Option<String>) -> P
             let mut report = locate::locate_file_with(&args, config)?;
             let mut late = Vec::new();
             locate::write_mcap(&args, &report, &mut |w| late.push(w))?;
+            locate::write_plots(&args, &report)?;
             report.warnings.extend(late);
             Ok((serde_json::to_string(&report.json)?, report.warnings))
         };

@@ -24,6 +24,7 @@ use input::{InputArgs, parse_positive};
 use output::{Format, RunSummary};
 
 use crate::exit::RuntimeFailure;
+use crate::report::{self, plot_data::PlotCollector, plot_data::PlotData};
 
 /// Arguments of `ftloc locate`.
 #[derive(Debug, clap::Args)]
@@ -90,6 +91,11 @@ pub struct LocateArgs {
     /// their summary (median, max, mean NEES).
     #[arg(long, value_name = "TRUTH.json")]
     pub truth: Option<PathBuf>,
+    /// Also draw what ftloc saw into the folder DIR (created if needed): timeline.png (the whole log,
+    /// events shaded and numbered), contact-NN.png (one per contact, NN from 01 in time order) and
+    /// index.html (the table and the pictures; opens in a browser). See docs/locate.md, "Pictures".
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
     /// The input flags shared with `calibrate` (units, CSV layout, bag topics).
     #[command(flatten)]
     pub input: InputArgs,
@@ -105,6 +111,8 @@ pub struct LocateReport {
     pub summary: RunSummary,
     /// The warnings, one line each, as they are printed on stderr.
     pub warnings: Vec<String>,
+    /// With `--plot`: what the pictures are drawn from ([`write_plots`]).
+    pub plot: Option<PlotData>,
 }
 
 /// Runs the command.
@@ -113,6 +121,14 @@ pub fn run(args: LocateArgs) -> anyhow::Result<()> {
     let report = locate_file(&args)?;
     input::print_warnings(&report.warnings);
     write_mcap(&args, &report, &mut |w| input::print_warnings(&[w]))?;
+    if let Some(files) = write_plots(&args, &report)? {
+        eprintln!(
+            "ftloc: pictures written: {} ({} contact picture{}, timeline.png)",
+            files.index.display(),
+            files.contacts.len(),
+            if files.contacts.len() == 1 { "" } else { "s" }
+        );
+    }
     let mut out = std::io::stdout().lock();
     match output::write(&mut out, format, &report.json, &report.summary).and_then(|()| out.flush()) {
         Ok(()) => Ok(()),
@@ -150,8 +166,13 @@ pub fn locate_file_with(args: &LocateArgs, config: LocateConfig) -> anyhow::Resu
         );
     }
     let truth_file = args.truth.as_deref().map(truth::read).transpose()?;
+    if let Some(dir) = &args.plot {
+        report::prepare_plot_dir(dir)?;
+    }
+    let mut collector = args.plot.as_ref().map(|_| PlotCollector::new(config.use_differences));
     let source = input::open(&args.file, &args.input)?;
-    let mut report = locate(source, config, &args.input.torque_unit)?;
+    let mut report = locate_with(source, config, &args.input.torque_unit, collector.as_mut())?;
+    report.plot = collector.map(PlotCollector::finish);
     if let Some(t) = &truth_file {
         report.warnings.extend(truth_unit_warnings(t, &args.input, &args.truth));
         report.json.warnings = Some(report.warnings.iter().map(|w| w.replace('\n', " ")).collect());
@@ -160,6 +181,18 @@ pub fn locate_file_with(args: &LocateArgs, config: LocateConfig) -> anyhow::Resu
         report.json.truth = Some(truth::compare(&path.display().to_string(), t, &report.json.contacts));
     }
     Ok(report)
+}
+
+/// With `--plot DIR`: draws `report`'s pictures and page into DIR
+/// (docs/locate.md, "Pictures"); `None` without the flag.
+///
+/// # Errors
+/// A folder or file that cannot be written, a drawing that fails.
+pub fn write_plots(args: &LocateArgs, report: &LocateReport) -> anyhow::Result<Option<report::PlotFiles>> {
+    match (&args.plot, &report.plot) {
+        (Some(dir), Some(data)) => Ok(Some(report::write_locate_plots(dir, data, &report.json)?)),
+        _ => Ok(None),
+    }
 }
 
 /// With `--out FILE.mcap`: writes the MCAP of `report`'s contacts beside the
@@ -210,7 +243,22 @@ pub fn write_mcap(args: &LocateArgs, report: &LocateReport, on_warning: &mut dyn
 ///
 /// # Errors
 /// A sample the reader or the pipeline refuses, named by its place.
-pub fn locate(mut source: input::Input<'_>, config: LocateConfig, torque_unit: &str) -> anyhow::Result<LocateReport> {
+pub fn locate(source: input::Input<'_>, config: LocateConfig, torque_unit: &str) -> anyhow::Result<LocateReport> {
+    locate_with(source, config, torque_unit, None)
+}
+
+/// [`locate`], also collecting into `plot` what the pictures of `--plot`
+/// are drawn from (the clean samples, per contact its data; memory flat in
+/// the log's length).
+///
+/// # Errors
+/// As [`locate`].
+pub fn locate_with(
+    mut source: input::Input<'_>,
+    config: LocateConfig,
+    torque_unit: &str,
+    mut plot: Option<&mut PlotCollector>,
+) -> anyhow::Result<LocateReport> {
     let name = source.name();
     let motion = source.motion();
     if config.payload.is_some() && !source.has_orientation() && !motion.imu {
@@ -223,6 +271,9 @@ pub fn locate(mut source: input::Input<'_>, config: LocateConfig, torque_unit: &
     }
     let rotating = config.payload.is_some_and(|p| p.inertia_kgm2.is_none()) && (motion.imu || motion.pose);
     let mut locator = ContactLocator::new(config).context("invalid settings")?;
+    if let Some(p) = plot.as_deref_mut() {
+        p.attach(&mut locator);
+    }
     let mut results: Vec<ContactResult> = Vec::new();
     let (mut samples, mut first_secs, mut last_secs) = (0u64, f64::NAN, f64::NAN);
     while let Some(sample) = source.next() {
@@ -235,9 +286,13 @@ pub fn locate(mut source: input::Input<'_>, config: LocateConfig, torque_unit: &
         let pushed = locator
             .push(&sample)
             .with_context(|| format!("{}: sample at t = {} s", source.position(), sample.time_secs))?;
+        if let Some(p) = plot.as_deref_mut() {
+            p.after_push(&mut locator, pushed.iter());
+        }
         results.extend(pushed);
     }
     if samples > 0 {
+        let first_late = results.len();
         results.extend(
             locator
                 .finish()
@@ -245,6 +300,9 @@ pub fn locate(mut source: input::Input<'_>, config: LocateConfig, torque_unit: &
         );
         while let Some(r) = locator.pop_ready() {
             results.push(r);
+        }
+        if let Some(p) = plot.as_deref_mut() {
+            p.after_push(&mut locator, results[first_late..].iter());
         }
     }
     let mut warnings = source.warnings();
@@ -294,6 +352,7 @@ pub fn locate(mut source: input::Input<'_>, config: LocateConfig, torque_unit: &
             motion: description.motion_sources,
         },
         warnings,
+        plot: None,
     })
 }
 

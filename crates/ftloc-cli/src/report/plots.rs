@@ -13,7 +13,11 @@ use plotters::style::FontStyle;
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
-fn register_font() -> anyhow::Result<()> {
+/// Registers the embedded font as `sans-serif` (once per process).
+///
+/// # Errors
+/// The embedded font cannot be read.
+pub(super) fn register_font() -> anyhow::Result<()> {
     let mut result = Ok(());
     REGISTER.call_once(|| {
         result = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)

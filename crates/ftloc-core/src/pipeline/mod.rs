@@ -75,6 +75,17 @@
 //! every other new one), repeatedly, and flagged [`ContactFlag::Decimated`].
 //! The `paper` method, whose search is quadratic in the samples, is given at
 //! most [`PAPER_MAX_SAMPLES`] evenly spaced samples (also flagged).
+//!
+//! # Watching the samples (plots)
+//! [`ContactLocator::set_tap`] makes the locator queue every clean sample
+//! the event layer sees (after payload compensation, spike removal and the
+//! low-pass filter: the wrenches the events and baselines are made of) and
+//! every removed spike, as [`Tapped`] items; the caller drains them with
+//! [`ContactLocator::take_tapped`] after each push (the queue is not
+//! bounded otherwise). [`ContactLocator::earliest_pending_secs`] says how
+//! far back a result still to come can start, so that a caller keeping
+//! samples for pictures of the events can drop the older ones and stay flat
+//! in memory. Off by default: no cost, no allocation.
 
 mod config;
 mod fit;
@@ -175,6 +186,16 @@ impl EventBuffer {
     }
 }
 
+/// What the tap of [`ContactLocator::set_tap`] saw (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Tapped {
+    /// A clean sample as the event layer sees it (compensated, spikes
+    /// removed, filtered), in time order.
+    Clean(TimedWrench),
+    /// A spike the event layer removed (its raw wrench).
+    Spike(TimedWrench),
+}
+
 /// Streaming contact localiser: push samples in time order; results come
 /// out when events close (module docs).
 #[derive(Debug, Clone)]
@@ -193,6 +214,8 @@ pub struct ContactLocator {
     saturated: VecDeque<(f64, f64)>,
     last_was_saturated: bool,
     rate_hz: Option<f64>,
+    /// The tap's queue, `None` when off.
+    tap: Option<Vec<Tapped>>,
 }
 
 impl ContactLocator {
@@ -223,7 +246,38 @@ impl ContactLocator {
             saturated: VecDeque::new(),
             last_was_saturated: false,
             rate_hz: None,
+            tap: None,
         })
+    }
+
+    /// Turns the tap on or off (module docs, "Watching the samples"):
+    /// while on, every clean sample and removed spike is queued for
+    /// [`Self::take_tapped`].
+    pub fn set_tap(&mut self, on: bool) {
+        self.tap = on.then(Vec::new);
+    }
+
+    /// The samples and spikes the tap queued since the last call, oldest
+    /// first (nothing when the tap is off).
+    pub fn take_tapped(&mut self) -> impl Iterator<Item = Tapped> + '_ {
+        self.tap.iter_mut().flat_map(|queue| queue.drain(..))
+    }
+
+    /// The earliest time (s) a result still to come can start: the oldest
+    /// open or waiting event's onset, the oldest clean sample a new event
+    /// could reach back to, a queued result's onset. `None` before start-up
+    /// (nothing can be ruled out yet); infinite when no event can come (no
+    /// noise model).
+    pub fn earliest_pending_secs(&self) -> Option<f64> {
+        if !self.started {
+            return None;
+        }
+        let Some(seg) = &self.segmenter else {
+            return Some(f64::INFINITY);
+        };
+        let ring = seg.recent(usize::MAX).next().map_or(f64::INFINITY, |s| s.time_secs);
+        let open = self.events.iter().map(|e| e.t_start).fold(ring, f64::min);
+        Some(self.ready.iter().map(|r| r.t_start).fold(open, f64::min))
     }
 
     /// The settings.
@@ -345,7 +399,11 @@ impl ContactLocator {
         }
         if self.segmenter.is_some() {
             loop {
-                let more = self.segmenter.as_mut().and_then(Segmenter::finish_next).is_some();
+                let clean = self.segmenter.as_mut().and_then(Segmenter::finish_next);
+                if let (Some(s), Some(tap)) = (clean, &mut self.tap) {
+                    tap.push(Tapped::Clean(s));
+                }
+                let more = clean.is_some();
                 self.drain()?;
                 if !more {
                     break;
@@ -458,7 +516,10 @@ impl ContactLocator {
 
     fn process(&mut self, sample: &Sample) -> Result<()> {
         if let Some(seg) = &mut self.segmenter {
-            seg.push(sample);
+            let clean = seg.push(sample);
+            if let (Some(s), Some(tap)) = (clean, &mut self.tap) {
+                tap.push(Tapped::Clean(s));
+            }
             self.drain()?;
         }
         Ok(())
@@ -501,6 +562,9 @@ impl ContactLocator {
                     }
                 }
                 Notice::Spike { owner, sample } => {
+                    if let Some(tap) = &mut self.tap {
+                        tap.push(Tapped::Spike(sample));
+                    }
                     if let Some(b) = owner.and_then(|id| self.buffer(id)) {
                         b.spike_times.push(sample.time_secs);
                     }
@@ -744,6 +808,82 @@ mod tests {
         }
         assert_eq!(loc.finish().unwrap(), None);
         assert_eq!(loc.warnings().len(), 1);
+    }
+
+    /// A log with one press (force along a turning direction about a fixed
+    /// point) in deterministic pseudo-noise, and a spike.
+    fn press_log() -> Vec<Sample> {
+        let point = nalgebra::Vector3::new(0.01, -0.02, 0.15);
+        let mut state = 12345u64;
+        let mut noise = move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
+        };
+        (0..3000)
+            .map(|i| {
+                let t = i as f64 * 1e-3;
+                let load = if (1.0..1.6).contains(&t) {
+                    (std::f64::consts::PI * (t - 1.0) / 0.6).sin() * 8.0
+                } else {
+                    0.0
+                };
+                let angle = 3.0 * t;
+                let f = nalgebra::Vector3::new(0.3 * angle.cos(), 0.3 * angle.sin(), -1.0).normalize() * load;
+                let m = point.cross(&f);
+                let mut v = nalgebra::Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
+                for k in 0..6 {
+                    v[k] += noise() * if k < 3 { 1.0 } else { 0.01 };
+                }
+                if i == 2500 {
+                    v[0] += 5.0;
+                }
+                Sample::new(t, Wrench::from_vector(&v))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_tap_sees_every_sample_and_the_pending_time_bounds_every_result() {
+        let samples = press_log();
+        let mut loc = ContactLocator::new(LocateConfig::default()).unwrap();
+        loc.set_tap(true);
+        let (mut clean, mut spikes, mut last) = (0, 0, f64::NEG_INFINITY);
+        let mut earliest: Vec<f64> = Vec::new();
+        let mut results = Vec::new();
+        let mut watch = |loc: &mut ContactLocator, earliest: &mut Vec<f64>| {
+            for item in loc.take_tapped() {
+                match item {
+                    Tapped::Clean(s) => {
+                        assert!(s.time_secs > last, "clean samples come in time order");
+                        last = s.time_secs;
+                        clean += 1;
+                    }
+                    Tapped::Spike(_) => spikes += 1,
+                }
+            }
+            earliest.extend(loc.earliest_pending_secs());
+        };
+        for s in &samples {
+            let before = earliest.last().copied().unwrap_or(f64::NEG_INFINITY);
+            if let Some(r) = loc.push(s).unwrap() {
+                // Every result starts no earlier than the bound given before it came.
+                assert!(r.t_start >= before, "{} < {before}", r.t_start);
+                results.push(r);
+            }
+            watch(&mut loc, &mut earliest);
+        }
+        results.extend(loc.finish().unwrap());
+        results.extend(std::iter::from_fn(|| loc.pop_ready()));
+        watch(&mut loc, &mut earliest);
+        assert_eq!(results.len(), 1, "{results:?}");
+        assert_eq!(spikes, 1);
+        assert_eq!(clean + spikes, samples.len());
+        // Off: nothing is queued.
+        let mut off = ContactLocator::new(LocateConfig::default()).unwrap();
+        for s in &samples[..500] {
+            off.push(s).unwrap();
+        }
+        assert_eq!(off.take_tapped().count(), 0);
     }
 
     #[test]

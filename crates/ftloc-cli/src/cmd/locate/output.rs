@@ -133,6 +133,76 @@ fn mm(v: f64, decimals: usize) -> String {
     format!("{:.decimals$}", v * 1e3)
 }
 
+/// The contacts table's columns and rows (as the table output shows them;
+/// `index.html` of `--plot` shows the same).
+pub fn contact_rows(result: &LocateJson) -> (Vec<(&'static str, Align)>, Vec<Vec<String>>) {
+    let t0 = result.log.as_ref().and_then(|l| l.t_first).unwrap_or(0.0);
+    let epoch = t0.abs() >= EPOCH_SECS;
+    let truth = result.truth.as_ref();
+    let (start_head, end_head) = if epoch {
+        ("start (s after t0)", "end (s after t0)")
+    } else {
+        ("start (s)", "end (s)")
+    };
+    let mut columns = vec![
+        ("#", Align::Right),
+        (start_head, Align::Right),
+        (end_head, Align::Right),
+        ("samples", Align::Right),
+        ("x (mm)", Align::Right),
+        ("y (mm)", Align::Right),
+        ("z (mm)", Align::Right),
+        ("± x", Align::Right),
+        ("± y", Align::Right),
+        ("± z", Align::Right),
+        ("spread", Align::Right),
+        ("peak (N)", Align::Right),
+    ];
+    let any_spikes = result.contacts.iter().any(|c| c.spikes > 0);
+    if any_spikes {
+        columns.push(("spikes", Align::Right));
+    }
+    if truth.is_some() {
+        columns.push(("error (mm)", Align::Right));
+        columns.push(("NEES", Align::Right));
+    }
+    columns.push(("flags", Align::Left));
+    let mut rows = Vec::new();
+    for (i, c) in result.contacts.iter().enumerate() {
+        let mut row = vec![
+            (i + 1).to_string(),
+            format!("{:.4}", c.t_start - if epoch { t0 } else { 0.0 }),
+            format!("{:.4}", c.t_end - if epoch { t0 } else { 0.0 }),
+            c.samples.to_string(),
+        ];
+        match (&c.point, &c.std) {
+            (Some(p), Some(sd)) => {
+                row.extend(p.iter().map(|v| mm(*v, 2)));
+                row.extend(sd.iter().map(|v| mm(*v, 3)));
+            }
+            // Explained under the table, with the line the contact is on.
+            _ => row.extend(std::iter::repeat_n("-".to_owned(), 6)),
+        }
+        row.push(format!("{:.1}°", c.spread_deg));
+        row.push(format!("{:.2}", c.peak_force));
+        if any_spikes {
+            row.push(c.spikes.to_string());
+        }
+        if let Some(truth) = truth {
+            let r: Option<&TruthContactJson> = truth.contacts.get(i);
+            row.push(r.and_then(|r| r.error_m).map_or("-".into(), |e| mm(e, 3)));
+            row.push(r.and_then(|r| r.nees).map_or("-".into(), |v| format!("{v:.2}")));
+        }
+        row.push(if c.flags.is_empty() {
+            "-".to_owned()
+        } else {
+            c.flags.join(",")
+        });
+        rows.push(row);
+    }
+    (columns, rows)
+}
+
 fn table(result: &LocateJson, summary: &RunSummary) -> String {
     let mut s = String::new();
     let n = result.contacts.len();
@@ -178,65 +248,9 @@ fn table(result: &LocateJson, summary: &RunSummary) -> String {
         );
     }
     let truth = result.truth.as_ref();
-    let (start_head, end_head) = if epoch {
-        ("start (s after t0)", "end (s after t0)")
-    } else {
-        ("start (s)", "end (s)")
-    };
-    let mut columns = vec![
-        ("#", Align::Right),
-        (start_head, Align::Right),
-        (end_head, Align::Right),
-        ("samples", Align::Right),
-        ("x (mm)", Align::Right),
-        ("y (mm)", Align::Right),
-        ("z (mm)", Align::Right),
-        ("± x", Align::Right),
-        ("± y", Align::Right),
-        ("± z", Align::Right),
-        ("spread", Align::Right),
-        ("peak (N)", Align::Right),
-    ];
-    let any_spikes = result.contacts.iter().any(|c| c.spikes > 0);
-    if any_spikes {
-        columns.push(("spikes", Align::Right));
-    }
-    if truth.is_some() {
-        columns.push(("error (mm)", Align::Right));
-        columns.push(("NEES", Align::Right));
-    }
-    columns.push(("flags", Align::Left));
+    let (columns, rows) = contact_rows(result);
     let mut t = TextTable::new(&columns);
-    for (i, c) in result.contacts.iter().enumerate() {
-        let mut row = vec![
-            (i + 1).to_string(),
-            format!("{:.4}", c.t_start - if epoch { t0 } else { 0.0 }),
-            format!("{:.4}", c.t_end - if epoch { t0 } else { 0.0 }),
-            c.samples.to_string(),
-        ];
-        match (&c.point, &c.std) {
-            (Some(p), Some(sd)) => {
-                row.extend(p.iter().map(|v| mm(*v, 2)));
-                row.extend(sd.iter().map(|v| mm(*v, 3)));
-            }
-            // Explained under the table, with the line the contact is on.
-            _ => row.extend(std::iter::repeat_n("-".to_owned(), 6)),
-        }
-        row.push(format!("{:.1}°", c.spread_deg));
-        row.push(format!("{:.2}", c.peak_force));
-        if any_spikes {
-            row.push(c.spikes.to_string());
-        }
-        if let Some(truth) = truth {
-            let r: Option<&TruthContactJson> = truth.contacts.get(i);
-            row.push(r.and_then(|r| r.error_m).map_or("-".into(), |e| mm(e, 3)));
-            row.push(r.and_then(|r| r.nees).map_or("-".into(), |v| format!("{v:.2}")));
-        }
-        row.push(if c.flags.is_empty() {
-            "-".to_owned()
-        } else {
-            c.flags.join(",")
-        });
+    for row in rows {
         t.row(row);
     }
     s.push_str(&t.render(0));
