@@ -72,7 +72,10 @@ fn check_folder(dir: &Path, json: &Value, what: &str) {
     let (w, h, rgb, channels) = decode_png(&dir.join("timeline.png"));
     assert_eq!((w, h), TIMELINE_SIZE, "{what}");
     let (colours, variance) = colour_stats(&rgb, channels);
-    assert!(colours >= 8 && variance > 50.0, "{what}: timeline is nearly blank ({colours} colours, variance {variance})");
+    assert!(
+        colours >= 8 && variance > 50.0,
+        "{what}: timeline is nearly blank ({colours} colours, variance {variance})"
+    );
     let mut pictures: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -82,18 +85,28 @@ fn check_folder(dir: &Path, json: &Value, what: &str) {
     assert_eq!(pictures.len(), contacts, "{what}: {pictures:?}");
     let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
     assert!(html.contains("src=\"timeline.png\""), "{what}");
-    assert!(!html.contains("<script") && !html.contains("http://") && !html.contains("https://"), "{what}: self-contained");
+    assert!(
+        !html.contains("<script") && !html.contains("http://") && !html.contains("https://"),
+        "{what}: self-contained"
+    );
     for k in 1..=contacts {
         let name = format!("contact-{k:02}.png");
         assert!(pictures.contains(&name), "{what}: {name} missing: {pictures:?}");
-        assert!(html.contains(&format!("src=\"{name}\"")), "{what}: the page does not show {name}");
+        assert!(
+            html.contains(&format!("src=\"{name}\"")),
+            "{what}: the page does not show {name}"
+        );
         let (w, h, rgb, channels) = decode_png(&dir.join(&name));
         assert_eq!((w, h), CONTACT_SIZE, "{what}: {name}");
         let (colours, variance) = colour_stats(&rgb, channels);
         assert!(colours >= 8 && variance > 50.0, "{what}: {name} is nearly blank");
     }
     // The table's rows: one per contact, numbered as the table output.
-    assert_eq!(html.matches("<tr").count(), contacts + usize::from(contacts > 0), "{what}");
+    assert_eq!(
+        html.matches("<tr").count(),
+        contacts + usize::from(contacts > 0),
+        "{what}"
+    );
 }
 
 #[test]
@@ -115,7 +128,10 @@ fn csv_with_every_method_and_filters() {
         check_folder(&dir, &json, &format!("{args:?}"));
         // Same contacts as without --plot.
         let plain = scenario_support::run_json(&[&["locate"][..], *args].concat(), &csv);
-        assert_eq!(plain["contacts"], json["contacts"], "{args:?}: --plot changed the result");
+        assert_eq!(
+            plain["contacts"], json["contacts"],
+            "{args:?}: --plot changed the result"
+        );
     }
 }
 
@@ -142,7 +158,7 @@ fn spikes_motion_payload_and_an_unobservable_contact() {
 fn bag_input_and_stale_pictures_removed() {
     let tmp = tempfile::tempdir().unwrap();
     let (sim, _) = simulate(tmp.path(), "press", 3);
-    let samples: Vec<_> = CsvLogReader::open(&sim.join("wrench.csv"), &CsvOptions::default())
+    let samples: Vec<_> = CsvLogReader::open(sim.join("wrench.csv"), &CsvOptions::default())
         .unwrap()
         .map(Result::unwrap)
         .collect();
@@ -183,11 +199,20 @@ fn a_bad_folder_is_exit_2_naming_it() {
         }
     }
     for (dir, needle) in cases {
-        let out = ftloc().arg("locate").arg(&csv).arg("--plot").arg(&dir).output().unwrap();
+        let out = ftloc()
+            .arg("locate")
+            .arg(&csv)
+            .arg("--plot")
+            .arg(&dir)
+            .output()
+            .unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{}: {stderr}", dir.display());
         assert!(stderr.contains("--plot") && stderr.contains(needle), "{stderr}");
-        assert!(stderr.contains(&dir.display().to_string()), "names the folder: {stderr}");
+        assert!(
+            stderr.contains(&dir.display().to_string()),
+            "names the folder: {stderr}"
+        );
         assert_eq!(stderr.trim().lines().count(), 1, "one line: {stderr}");
         assert!(out.stdout.is_empty(), "nothing located before the check");
     }

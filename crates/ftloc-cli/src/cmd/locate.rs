@@ -301,7 +301,7 @@ pub fn locate_with(
         while let Some(r) = locator.pop_ready() {
             results.push(r);
         }
-        if let Some(p) = plot.as_deref_mut() {
+        if let Some(p) = plot {
             p.after_push(&mut locator, results[first_late..].iter());
         }
     }

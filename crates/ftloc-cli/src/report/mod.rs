@@ -124,7 +124,9 @@ fn is_contact_file_name(name: &str) -> bool {
 pub fn prepare_plot_dir(dir: &Path) -> anyhow::Result<()> {
     let shown = dir.display();
     if dir.exists() && !dir.is_dir() {
-        anyhow::bail!("--plot {shown}: this is a file, not a folder; give a folder for the pictures (it is created if needed)");
+        anyhow::bail!(
+            "--plot {shown}: this is a file, not a folder; give a folder for the pictures (it is created if needed)"
+        );
     }
     fs::create_dir_all(dir).map_err(|e| {
         anyhow::anyhow!("--plot {shown}: cannot create the folder: {e}; give a folder you can write to")
@@ -176,7 +178,10 @@ pub fn write_locate_plots(dir: &Path, data: &plot_data::PlotData, json: &LocateJ
             .collect();
         workers
             .into_iter()
-            .map(|h| h.join().unwrap_or_else(|_| Err(anyhow::anyhow!("a drawing thread panicked"))))
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(anyhow::anyhow!("a drawing thread panicked")))
+            })
             .collect()
     });
     for r in results {

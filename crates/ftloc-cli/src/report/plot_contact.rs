@@ -15,8 +15,8 @@ use plotters::prelude::*;
 
 use super::plot_data::{ContactPlot, PlotData};
 use super::plot_style::{
-    AXIS_COLOURS, BLUE, CAPTION_PX, Chart, GRID, INK, LABEL_PX, PURPLE, TITLE_PX, VERMILLION, columns,
-    draw_envelope, legend_row, padded, render, sig, union, Mark,
+    AXIS_COLOURS, BLUE, CAPTION_PX, Chart, GRID, INK, LABEL_PX, Mark, PURPLE, TITLE_PX, VERMILLION, columns,
+    draw_envelope, legend_row, padded, render, sig, union,
 };
 use super::plot_timeline::{EPOCH_SECS, wrap};
 
@@ -58,7 +58,11 @@ pub fn draw_contact(
     let (header_lines, title) = caption(number, plot, contact, json, offset);
     render(path, CONTACT_SIZE, |root| {
         let (header, body) = root.split_vertically(104);
-        header.draw(&Text::new(title.clone(), (24, 10), ("sans-serif", TITLE_PX).into_font().color(&INK)))?;
+        header.draw(&Text::new(
+            title.clone(),
+            (24, 10),
+            ("sans-serif", TITLE_PX).into_font().color(&INK),
+        ))?;
         for (i, line) in header_lines.iter().enumerate() {
             header.draw(&Text::new(
                 line.clone(),
@@ -159,14 +163,12 @@ fn wrench_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, offset: f64, t
         .collect();
     let has_baseline = r.baseline.is_some();
     let y = union(
-        (first..first + 3)
-            .filter_map(|k| plot.wrench.range(k))
-            .chain(
-                baseline_points
-                    .iter()
-                    .filter(|_| has_baseline)
-                    .flat_map(|(_, v)| (first..first + 3).map(|k| (v[k], v[k]))),
-            ),
+        (first..first + 3).filter_map(|k| plot.wrench.range(k)).chain(
+            baseline_points
+                .iter()
+                .filter(|_| has_baseline)
+                .flat_map(|(_, v)| (first..first + 3).map(|k| (v[k], v[k]))),
+        ),
     )
     .unwrap_or((-1.0, 1.0));
     let (y0, y1) = padded(y, 0.08);
@@ -191,11 +193,7 @@ fn wrench_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, offset: f64, t
         .build_cartesian_2d(x.0..x.1, y0..y1)?;
     chart
         .configure_mesh()
-        .x_desc(if offset != 0.0 {
-            "time after t0 (s)"
-        } else {
-            "time (s)"
-        })
+        .x_desc(if offset != 0.0 { "time after t0 (s)" } else { "time (s)" })
         .y_desc(format!("{} ({unit}), frame {frame}", title.to_lowercase()))
         .label_style(("sans-serif", LABEL_PX))
         .axis_desc_style(("sans-serif", LABEL_PX + 1))
@@ -209,8 +207,7 @@ fn wrench_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, offset: f64, t
         PURPLE.mix(0.18).filled(),
     )))?;
     let (width_px, _) = chart.plotting_area().dim_in_pixel();
-    for i in 0..3 {
-        let colour = AXIS_COLOURS[i];
+    for (i, colour) in AXIS_COLOURS.into_iter().enumerate() {
         let k = first + i;
         if has_baseline {
             chart.draw_series(DashedLineSeries::new(
@@ -221,7 +218,7 @@ fn wrench_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, offset: f64, t
             ))?;
         }
         let cols = columns(plot.wrench.bins(), k, plot.window_secs, width_px, offset);
-        draw_envelope(&mut chart, &cols, colour.stroke_width(2))?;
+        draw_envelope(&mut chart, &cols, colour, 2)?;
     }
     for t in [r.t_start, r.t_end] {
         chart.draw_series(DashedLineSeries::new(
@@ -231,7 +228,9 @@ fn wrench_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, offset: f64, t
             INK.stroke_width(2),
         ))?;
     }
-    let mut entries: Vec<(Mark, String)> = (0..3).map(|i| (Mark::Line(AXIS_COLOURS[i], 2), names[i].to_owned())).collect();
+    let mut entries: Vec<(Mark, String)> = (0..3)
+        .map(|i| (Mark::Line(AXIS_COLOURS[i], 2), names[i].to_owned()))
+        .collect();
     if has_baseline {
         entries.push((Mark::Dashed(INK, 2), "baseline (component colours)".into()));
     }
@@ -282,7 +281,7 @@ fn clip(p: (f64, f64), d: (f64, f64), (x0, x1): (f64, f64), (y0, y1): (f64, f64)
         }
     }
     (lo < hi && lo.is_finite() && hi.is_finite())
-        .then(|| [(p.0 + lo * d.0, p.1 + lo * d.1), (p.0 + hi * d.0, p.1 + hi * d.1)])
+        .then_some([(p.0 + lo * d.0, p.1 + lo * d.1), (p.0 + hi * d.0, p.1 + hi * d.1)])
 }
 
 /// The lines of action projected on the plane of axes `(a, b)` around the
@@ -379,7 +378,10 @@ fn plane_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, (a, b): (usize,
         let (p, d) = project(&est.line);
         if let Some(seg) = clip(p, d, xr, yr) {
             chart
-                .draw_series(std::iter::once(PathElement::new(seg.to_vec(), VERMILLION.stroke_width(3))))?
+                .draw_series(std::iter::once(PathElement::new(
+                    seg.to_vec(),
+                    VERMILLION.stroke_width(3),
+                )))?
                 .label("the contact's line (no point)")
                 .legend(|(px, py)| PathElement::new(vec![(px, py), (px + 22, py)], VERMILLION.stroke_width(3)));
         }
@@ -426,11 +428,7 @@ fn residual_panel(area: &Area<'_>, plot: &ContactPlot, data: &PlotData, frame: &
         .build_cartesian_2d(x.0..x.1, 0.0..y_hi)?;
     chart
         .configure_mesh()
-        .x_desc(if offset != 0.0 {
-            "time after t0 (s)"
-        } else {
-            "time (s)"
-        })
+        .x_desc(if offset != 0.0 { "time after t0 (s)" } else { "time (s)" })
         .y_desc(format!("residual (N·mm), frame {frame}"))
         .label_style(("sans-serif", LABEL_PX))
         .axis_desc_style(("sans-serif", LABEL_PX + 1))
@@ -453,14 +451,19 @@ fn residual_panel(area: &Area<'_>, plot: &ContactPlot, data: &PlotData, frame: &
         c.lo *= 1e3;
         c.hi *= 1e3;
     }
-    draw_envelope(&mut chart, &cols, BLUE.stroke_width(1))?;
+    draw_envelope(&mut chart, &cols, BLUE, 1)?;
     chart
         .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
         .label("|m − p × f| of each sample")
         .legend(|(px, py)| PathElement::new(vec![(px, py), (px + 22, py)], BLUE.stroke_width(3)));
     if let Some(e) = expected_nmm {
         chart
-            .draw_series(DashedLineSeries::new([(x.0, e), (x.1, e)], 8, 5, VERMILLION.stroke_width(2)))?
+            .draw_series(DashedLineSeries::new(
+                [(x.0, e), (x.1, e)],
+                8,
+                5,
+                VERMILLION.stroke_width(2),
+            ))?
             .label(format!("RMS the noise model expects, √tr Σr(p) = {} N·mm", sig(e, 3)))
             .legend(|(px, py)| {
                 EmptyElement::at((px, py))
@@ -506,6 +509,9 @@ mod tests {
         let pts = ellipse(&cov, (0, 1), (0.0, 0.0), 1.0);
         let max_x = pts.iter().map(|p| p.0).fold(0.0, f64::max);
         let max_y = pts.iter().map(|p| p.1).fold(0.0, f64::max);
-        assert!((max_x - 1.0).abs() < 1e-9 && (max_y - 0.5).abs() < 1e-3, "{max_x} {max_y}");
+        assert!(
+            (max_x - 1.0).abs() < 1e-9 && (max_y - 0.5).abs() < 1e-3,
+            "{max_x} {max_y}"
+        );
     }
 }

@@ -17,7 +17,7 @@ use ftloc_core::{LineOfAction, NoiseModel, Wrench};
 /// Most bins of the whole-log envelope: pairs merge beyond it.
 pub const TIMELINE_MAX_BINS: usize = 4096;
 /// Most bins of one contact's wrench and residual envelopes.
-pub const CONTACT_MAX_BINS: usize = 1024;
+pub const CONTACT_MAX_BINS: usize = 512;
 /// Most lines of action drawn per contact (evenly spaced over the event).
 pub const MAX_LINES: usize = 150;
 /// Lines of action are drawn for samples whose force is at least this
@@ -219,7 +219,11 @@ impl PlotCollector {
     /// After each push (and after `finish`): takes the samples the locator
     /// saw, builds the data of the `results` it returned, and drops the
     /// samples no later result can need.
-    pub fn after_push<'a>(&mut self, locator: &mut ContactLocator, results: impl IntoIterator<Item = &'a ContactResult>) {
+    pub fn after_push<'a>(
+        &mut self,
+        locator: &mut ContactLocator,
+        results: impl IntoIterator<Item = &'a ContactResult>,
+    ) {
         for item in locator.take_tapped() {
             match item {
                 Tapped::Clean(s) => {
@@ -318,7 +322,8 @@ impl PlotCollector {
     /// Ends the collection: the data in time order of the contacts (the
     /// order of the JSON's `contacts`).
     pub fn finish(mut self) -> PlotData {
-        self.contacts.sort_by(|a, b| a.result.t_start.total_cmp(&b.result.t_start));
+        self.contacts
+            .sort_by(|a, b| a.result.t_start.total_cmp(&b.result.t_start));
         PlotData {
             timeline: self.timeline,
             spikes_secs: self.spikes,

@@ -54,7 +54,8 @@ pub fn page(json: &LocateJson, timeline: &str, contacts: &[String]) -> String {
          Points in the sensor frame <code>{}</code>; ± is one standard deviation per axis.</p>",
         log.map_or(0, |l| l.samples),
         log.and_then(|l| Some(l.t_last? - l.t_first?)).unwrap_or(0.0),
-        log.and_then(|l| l.rate_hz).map_or(String::new(), |r| format!(" at {r} Hz")),
+        log.and_then(|l| l.rate_hz)
+            .map_or(String::new(), |r| format!(" at {r} Hz")),
         escape(&json.method),
         if n == 1 { "" } else { "s" },
         log.map_or(0, |l| l.spikes),
@@ -84,12 +85,7 @@ pub fn page(json: &LocateJson, timeline: &str, contacts: &[String]) -> String {
             for (k, (cell, (_, align))) in row.iter().zip(&columns).enumerate() {
                 let class = if *align == Align::Right { " class=\"r\"" } else { "" };
                 if k == 0 {
-                    let _ = write!(
-                        s,
-                        "<td{class}><a href=\"#contact-{}\">{}</a></td>",
-                        i + 1,
-                        escape(cell)
-                    );
+                    let _ = write!(s, "<td{class}><a href=\"#contact-{}\">{}</a></td>", i + 1, escape(cell));
                 } else {
                     let _ = write!(s, "<td{class}>{}</td>", escape(cell));
                 }

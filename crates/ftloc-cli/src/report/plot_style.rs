@@ -91,21 +91,31 @@ pub fn columns<const N: usize>(
 
 /// Draws an envelope as a waveform: a vertical stroke per column from its
 /// low to its high value, joined to the neighbours; one line where the
-/// columns hold single samples.
+/// columns hold single samples. A line `width_px` wide is drawn as that
+/// many one-pixel lines a pixel apart (plotters fills wider lines as
+/// polygons, several times slower on long noisy traces).
 pub fn draw_envelope(
     chart: &mut Chart<'_, '_>,
     cols: &[Column],
-    style: ShapeStyle,
+    colour: RGBColor,
+    width_px: u32,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    chart.draw_series(LineSeries::new(cols.iter().map(|c| (c.time_secs, c.hi)), style))?;
-    if cols.iter().any(|c| c.hi > c.lo) {
-        chart.draw_series(LineSeries::new(cols.iter().map(|c| (c.time_secs, c.lo)), style))?;
-        chart.draw_series(
-            cols.iter()
-                .filter(|c| c.hi > c.lo)
-                .map(|c| PathElement::new(vec![(c.time_secs, c.lo), (c.time_secs, c.hi)], style)),
-        )?;
+    let style = colour.stroke_width(1);
+    let y_range = chart.y_range();
+    let (_, height_px) = chart.plotting_area().dim_in_pixel();
+    let pixel = (y_range.end - y_range.start) / f64::from(height_px.max(1));
+    for k in 0..width_px.max(1) {
+        let dy = pixel * f64::from(k);
+        chart.draw_series(LineSeries::new(cols.iter().map(|c| (c.time_secs, c.hi + dy)), style))?;
+        if cols.iter().any(|c| c.hi > c.lo) {
+            chart.draw_series(LineSeries::new(cols.iter().map(|c| (c.time_secs, c.lo + dy)), style))?;
+        }
     }
+    chart.draw_series(
+        cols.iter()
+            .filter(|c| c.hi > c.lo)
+            .map(|c| PathElement::new(vec![(c.time_secs, c.lo), (c.time_secs, c.hi)], style)),
+    )?;
     Ok(())
 }
 
@@ -137,8 +147,14 @@ pub fn legend_row(
     for (_, text) in entries {
         width += 30 + area.estimate_text_size(text, &font)?.0 as i32 + 22;
     }
-    area.draw(&Rectangle::new([(x - 8, y - 12), (x + width - 14, y + 12)], WHITE.mix(0.9).filled()))?;
-    area.draw(&Rectangle::new([(x - 8, y - 12), (x + width - 14, y + 12)], INK.stroke_width(1)))?;
+    area.draw(&Rectangle::new(
+        [(x - 8, y - 12), (x + width - 14, y + 12)],
+        WHITE.mix(0.9).filled(),
+    ))?;
+    area.draw(&Rectangle::new(
+        [(x - 8, y - 12), (x + width - 14, y + 12)],
+        INK.stroke_width(1),
+    ))?;
     let mut at = x;
     for (mark, text) in entries {
         match *mark {
@@ -147,7 +163,9 @@ pub fn legend_row(
                 area.draw(&PathElement::new(vec![(at, y), (at + 9, y)], c.stroke_width(w)))?;
                 area.draw(&PathElement::new(vec![(at + 15, y), (at + 24, y)], c.stroke_width(w)))?;
             }
-            Mark::Shade(c, alpha) => area.draw(&Rectangle::new([(at, y - 7), (at + 24, y + 7)], c.mix(alpha).filled()))?,
+            Mark::Shade(c, alpha) => {
+                area.draw(&Rectangle::new([(at, y - 7), (at + 24, y + 7)], c.mix(alpha).filled()))?
+            }
             Mark::Triangle(c) => area.draw(&TriangleMarker::new((at + 12, y), 7, c.filled()))?,
         }
         let (w, h) = area.estimate_text_size(text, &font)?;
@@ -193,8 +211,11 @@ pub fn write_png(path: &Path, rgb: &[u8], (width, height): (u32, u32)) -> anyhow
         let mut encoder = png::Encoder::new(file, width, height);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
+        // Measured on the pictures: fast + adaptive is as quick as fast +
+        // sub and a third smaller; the default level halves the size again
+        // at three times the encoding time.
         encoder.set_compression(png::Compression::Fast);
-        encoder.set_filter(png::FilterType::Sub);
+        encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
         let mut writer = encoder.write_header()?;
         writer.write_image_data(rgb)?;
         writer.finish()?;

@@ -11,8 +11,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::plot_data::{PlotData, channels};
 use super::plot_style::{
-    AXIS_COLOURS, CAPTION_PX, Chart, GRID, INK, LABEL_PX, PURPLE, TITLE_PX, VERMILLION, columns,
-    draw_envelope, legend_row, padded, render, union, Mark,
+    AXIS_COLOURS, CAPTION_PX, Chart, GRID, INK, LABEL_PX, Mark, PURPLE, TITLE_PX, VERMILLION, columns, draw_envelope,
+    legend_row, padded, render, union,
 };
 
 /// Size of `timeline.png` (pixels).
@@ -74,7 +74,8 @@ pub fn draw_timeline(path: &Path, data: &PlotData, json: &LocateJson) -> anyhow:
          Sensor frame `{}`; the wrench as ftloc sees it (after payload compensation, spike removal, filtering){}",
         log.map_or(0, |l| l.samples),
         span.1 - span.0,
-        log.and_then(|l| l.rate_hz).map_or(String::new(), |r| format!(" at {r} Hz")),
+        log.and_then(|l| l.rate_hz)
+            .map_or(String::new(), |r| format!(" at {r} Hz")),
         json.method,
         json.contacts.len(),
         if json.contacts.len() == 1 { "" } else { "s" },
@@ -89,7 +90,11 @@ pub fn draw_timeline(path: &Path, data: &PlotData, json: &LocateJson) -> anyhow:
     );
     render(path, TIMELINE_SIZE, |root| {
         let (header, body) = root.split_vertically(104);
-        header.draw(&Text::new(title.clone(), (24, 10), ("sans-serif", TITLE_PX).into_font().color(&INK)))?;
+        header.draw(&Text::new(
+            title.clone(),
+            (24, 10),
+            ("sans-serif", TITLE_PX).into_font().color(&INK),
+        ))?;
         let sub = wrap(&subtitle, 170);
         for (i, line) in sub.iter().enumerate() {
             header.draw(&Text::new(
@@ -107,7 +112,10 @@ pub fn draw_timeline(path: &Path, data: &PlotData, json: &LocateJson) -> anyhow:
                 (Mark::Line(AXIS_COLOURS[1], 1), "fy, my".into()),
                 (Mark::Line(AXIS_COLOURS[2], 1), "fz, mz".into()),
                 (Mark::Dashed(INK, 2), "baseline (quiet level; component colours)".into()),
-                (Mark::Shade(PURPLE, 0.22), "event, numbered (vermillion: flagged)".into()),
+                (
+                    Mark::Shade(PURPLE, 0.22),
+                    "event, numbered (vermillion: flagged)".into(),
+                ),
                 (Mark::Triangle(VERMILLION), "spike removed".into()),
             ],
         )?;
@@ -172,9 +180,11 @@ fn panel(
     let first = quantity.first_channel();
     let baseline_levels = levels(data);
     let y = union(
-        (first..first + 4)
-            .filter_map(|k| data.timeline.range(k))
-            .chain(baseline_levels.iter().flat_map(|l| (first..first + 4).map(|k| (l.2[k], l.2[k])))),
+        (first..first + 4).filter_map(|k| data.timeline.range(k)).chain(
+            baseline_levels
+                .iter()
+                .flat_map(|l| (first..first + 4).map(|k| (l.2[k], l.2[k]))),
+        ),
     )
     .unwrap_or((-1.0, 1.0));
     let (y0, y1) = padded(y, 0.08);
@@ -223,7 +233,7 @@ fn panel(
         let k = first + i;
         let (colour, width) = if i == 0 { (INK, 2) } else { (AXIS_COLOURS[i - 1], 1) };
         let cols = columns(data.timeline.bins(), k, axis.span, width_px, axis.offset);
-        draw_envelope(&mut chart, &cols, colour.stroke_width(width))?;
+        draw_envelope(&mut chart, &cols, colour, width)?;
     }
     if quantity == Quantity::Force {
         // Event numbers, skipping those that would overlap.

@@ -816,7 +816,9 @@ mod tests {
         let point = nalgebra::Vector3::new(0.01, -0.02, 0.15);
         let mut state = 12345u64;
         let mut noise = move || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
         };
         (0..3000)
