@@ -65,5 +65,12 @@ fn demo_runs_from_an_empty_folder_into_a_fresh_one() {
         assert!(stdout.contains(&format!("ftloc-demo-{n}/report.md")), "{stdout}");
         assert!(folder.join("report.md").is_file());
         assert!(folder.join("press").join("wrench.csv").is_file());
+        // The pictures of `ftloc locate --plot` on the press log, and where they are.
+        let page = folder.join("press").join("plot").join("index.html");
+        assert!(page.is_file() && folder.join("press/plot/timeline.png").is_file());
+        assert!(
+            stdout.contains(&format!("ftloc-demo-{n}/press/plot/index.html")),
+            "{stdout}"
+        );
     }
 }

@@ -17,6 +17,7 @@ use ftloc_cli::cmd::locate::arrays::{ARRAYS_NAME, ArrayInput, ArrayLog};
 use ftloc_cli::cmd::locate::input::{self, Input, InputArgs};
 use ftloc_cli::cmd::locate::{self, LocateArgs};
 use ftloc_cli::exit::{FileError, RuntimeFailure, one_line, usage_message};
+use ftloc_cli::report::plot_data::PlotCollector;
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator};
 use ftloc_core::{ContactResult, NoiseModel, Payload, Sample, Wrench};
 use ftloc_io::contact_json::ContactJson;
@@ -241,7 +242,13 @@ fn _locate_arrays(
                 config.validate()?;
             }
             let source = Input::Arrays(Box::new(ArrayInput::new(log)?));
-            let report = locate::locate(source, config, &args.input.torque_unit)?;
+            if let Some(dir) = &args.plot {
+                ftloc_cli::report::prepare_plot_dir(dir)?;
+            }
+            let mut collector = args.plot.as_ref().map(|_| PlotCollector::new(config.use_differences));
+            let mut report = locate::locate_with(source, config, &args.input.torque_unit, collector.as_mut())?;
+            report.plot = collector.map(PlotCollector::finish);
+            locate::write_plots(&args, &report)?;
             Ok((serde_json::to_string(&report.json)?, report.warnings))
         };
         run().map_err(|e| py_error(&e))

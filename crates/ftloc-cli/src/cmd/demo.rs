@@ -1,13 +1,25 @@
 //! `ftloc demo`: the main job on built-in defaults. Runs the paper
-//! experiment (quick mode) into a fresh folder and writes a simulated press
-//! log beside it to try `ftloc locate` on.
+//! experiment (quick mode) into a fresh folder, writes a simulated press
+//! log beside it to try `ftloc locate` on, and the pictures of what
+//! `ftloc locate --plot` sees in that log (`press/plot/index.html`).
 
 use std::path::PathBuf;
 
 use ftloc_sim::Scenario;
 
+use clap::Parser as _;
+
 use crate::cmd::experiment::{ExperimentArgs, run_command};
+use crate::cmd::locate::{self, LocateArgs};
 use crate::cmd::simulate::write_simulation;
+
+/// `ftloc locate`'s flags, parsed from words.
+#[derive(Debug, clap::Parser)]
+#[command(name = "ftloc locate", no_binary_name = true)]
+struct LocateCommand {
+    #[command(flatten)]
+    args: LocateArgs,
+}
 
 /// Arguments of `ftloc demo`.
 #[derive(Debug, clap::Args)]
@@ -49,6 +61,15 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     let report = run_command(&experiment, &command)?;
     let press_dir = out.join("press");
     let truth = write_simulation(&Scenario::by_name("press")?, args.seed, &press_dir)?;
+    let plot_dir = press_dir.join("plot");
+    let locate_args = LocateCommand::try_parse_from([
+        press_dir.join("wrench.csv").into_os_string(),
+        "--plot".into(),
+        plot_dir.clone().into_os_string(),
+    ])?
+    .args;
+    let located = locate::locate_file(&locate_args)?;
+    let page = locate::write_plots(&locate_args, &located)?.map(|files| files.index);
     let ftloc = ftloc_command();
     let log = shell_word(&press_dir.join("wrench.csv").display().to_string());
     let truth_path = shell_word(&press_dir.join("truth.json").display().to_string());
@@ -59,6 +80,13 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         truth.events.len(),
         report.display()
     );
+    if let Some(page) = page {
+        println!(
+            "\nWhat ftloc saw in that log, as pictures (the timeline, one picture per contact, the table): {}\n\
+             Open it in a browser; `--plot DIR` draws them for any log.",
+            page.display()
+        );
+    }
     if ftloc != "ftloc" {
         println!(
             "(ftloc is not on your PATH: `cargo install --path crates/ftloc-cli --locked` in the repository puts it there.)"

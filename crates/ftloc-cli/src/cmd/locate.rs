@@ -34,7 +34,8 @@ use crate::report::{self, plot_data::PlotCollector, plot_data::PlotData};
   ftloc locate log.csv --format json --method lsq
   ftloc locate log.csv.gz --time-unit ms
   ftloc locate - --columns sec,nanosec,frame_id,fx,fy,fz,tx,ty,tz < echo.csv
-  ftloc locate sim/wrench.csv --truth sim/truth.json"
+  ftloc locate sim/wrench.csv --truth sim/truth.json
+  ftloc locate log.csv --plot plots"
 )]
 pub struct LocateArgs {
     /// The wrench log: a CSV file (also .gz or .zst; - reads standard input), or a ROS 2 bag

@@ -6,11 +6,11 @@
 //! their data ([`plot_data`]), the timeline, one picture per contact and
 //! the page.
 
-mod plot_contact;
+pub mod plot_contact;
 pub mod plot_data;
 mod plot_page;
 mod plot_style;
-mod plot_timeline;
+pub mod plot_timeline;
 mod plots;
 mod text;
 

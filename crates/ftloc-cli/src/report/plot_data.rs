@@ -119,6 +119,11 @@ impl<const N: usize> Envelope<N> {
         self.per_bin *= 2;
     }
 
+    /// Frees the room reserved for more bins (an envelope that is complete).
+    pub fn shrink_to_fit(&mut self) {
+        self.bins.shrink_to_fit();
+    }
+
     /// The bins, in time order.
     pub fn bins(&self) -> &[Bin<N>] {
         &self.bins
@@ -267,6 +272,11 @@ impl PlotCollector {
         }
     }
 
+    /// Clean samples kept now for the pictures of results still to come.
+    pub fn retained_samples(&self) -> usize {
+        self.recent.len()
+    }
+
     /// The data of one result from the samples kept.
     fn contact(&self, r: &ContactResult) -> ContactPlot {
         let margin = margin_secs(r.t_end - r.t_start);
@@ -309,6 +319,8 @@ impl PlotCollector {
                 residual_nm.push(s.time_secs, [(w.torque - p.cross(&w.force)).norm()]);
             }
         }
+        wrench.shrink_to_fit();
+        residual_nm.shrink_to_fit();
         ContactPlot {
             result: *r,
             window_secs,
@@ -373,6 +385,81 @@ mod tests {
         }
         assert_eq!(e.bins()[0].t_first_secs, 0.0);
         assert_eq!(e.bins().last().unwrap().t_last_secs, (n - 1) as f64);
+    }
+
+    /// Presses of 0.6 s every 2 s at 1 kHz about a fixed point, in
+    /// deterministic pseudo-noise.
+    fn presses(seconds: usize) -> Vec<ftloc_core::Sample> {
+        let point = nalgebra::Vector3::new(0.01, -0.02, 0.15);
+        let mut state = 99u64;
+        let mut noise = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
+        };
+        (0..seconds * 1000)
+            .map(|i| {
+                let t = i as f64 * 1e-3;
+                let phase = t % 2.0;
+                let load = if (1.0..1.6).contains(&phase) {
+                    (std::f64::consts::PI * (phase - 1.0) / 0.6).sin() * 8.0
+                } else {
+                    0.0
+                };
+                let angle = 3.0 * t;
+                let f = nalgebra::Vector3::new(0.3 * angle.cos(), 0.3 * angle.sin(), -1.0).normalize() * load;
+                let m = point.cross(&f);
+                let mut v = nalgebra::Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
+                for k in 0..6 {
+                    v[k] += noise() * if k < 3 { 1.0 } else { 0.01 };
+                }
+                ftloc_core::Sample::new(t, Wrench::from_vector(&v))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_collector_keeps_few_samples_and_one_plot_per_contact() {
+        let samples = presses(60);
+        let config = ftloc_core::LocateConfig::default();
+        let mut locator = ContactLocator::new(config).unwrap();
+        let mut collector = PlotCollector::new(config.use_differences);
+        collector.attach(&mut locator);
+        let (mut results, mut most) = (Vec::new(), 0);
+        for s in &samples {
+            let r = locator.push(s).unwrap();
+            collector.after_push(&mut locator, r.iter());
+            results.extend(r);
+            most = most.max(collector.retained_samples());
+        }
+        let late: Vec<_> = locator
+            .finish()
+            .unwrap()
+            .into_iter()
+            .chain(std::iter::from_fn(|| locator.pop_ready()))
+            .collect();
+        collector.after_push(&mut locator, late.iter());
+        results.extend(late);
+        // 30 presses; the samples kept are a few seconds' worth, not the log.
+        assert_eq!(results.len(), 30);
+        assert!(most < 6000, "{most} samples kept");
+        let data = collector.finish();
+        assert_eq!(data.contacts.len(), 30);
+        assert_eq!(
+            data.timeline.bins().iter().map(|b| b.count).sum::<usize>(),
+            samples.len()
+        );
+        for c in &data.contacts {
+            // The window covers the event and its margins, the residuals the event.
+            let span = c.wrench.bins();
+            assert!(span[0].t_first_secs <= c.result.t_start && span.last().unwrap().t_last_secs >= c.result.t_end);
+            assert!(!c.lines.is_empty() && c.lines.len() <= MAX_LINES);
+            assert_eq!(
+                c.residual_nm.bins().iter().map(|b| b.count).sum::<usize>(),
+                c.result.event_samples
+            );
+        }
     }
 
     #[test]

@@ -17,8 +17,11 @@ use super::plot_style::{
 
 /// Size of `timeline.png` (pixels).
 pub const TIMELINE_SIZE: (u32, u32) = (1600, 900);
-/// Least distance (pixels) between two event numbers.
-const LABEL_GAP_PX: f64 = 26.0;
+/// Least distance (pixels) between two event numbers, per digit of the
+/// largest number and in all.
+const LABEL_GAP_PX_PER_DIGIT: f64 = 12.0;
+/// Space (pixels) between two event numbers beyond their width.
+const LABEL_SPACE_PX: f64 = 14.0;
 
 /// Log times from this on (s) are shown after the first sample, as in the
 /// table output.
@@ -237,12 +240,14 @@ fn panel(
     }
     if quantity == Quantity::Force {
         // Event numbers, skipping those that would overlap.
+        let digits = json.contacts.len().max(1).to_string().len() as f64;
+        let gap_px = digits * LABEL_GAP_PX_PER_DIGIT + LABEL_SPACE_PX;
         let mut last_px = f64::NEG_INFINITY;
         let mut labels = Vec::new();
         for (i, c) in json.contacts.iter().enumerate() {
             let mid = 0.5 * (c.t_start + c.t_end) - axis.offset;
             let at_px = (mid - x.0) / px_secs;
-            if at_px - last_px >= LABEL_GAP_PX {
+            if at_px - last_px >= gap_px {
                 last_px = at_px;
                 let colour = if c.flags.is_empty() { INK } else { VERMILLION };
                 labels.push(Text::new(

@@ -251,7 +251,9 @@ def locate(
             ``noise_force``, ``noise_torque`` (a number or three),
             ``lowpass``, ``onset_sigma``, ``end_sigma``, ``min_quiet``,
             ``no_differences=True``, ``torque_unit="Nmm"``, ``time_unit``,
-            ``rate``, ``columns``, ``truth``, ``out`` (an MCAP file), ...
+            ``rate``, ``columns``, ``truth``, ``out`` (an MCAP file),
+            ``plot`` (a folder for the pictures: ``timeline.png``,
+            ``contact-NN.png``, ``index.html``; docs/locate.md), ...
 
     Returns:
         The JSON object as a dict. The warnings the CLI prints are in
