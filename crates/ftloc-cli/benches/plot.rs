@@ -3,7 +3,8 @@
 //! 3600`: 3.6 M samples, 1799 contacts), simulated once in memory and
 //! located once with the plot collector: the time to draw `timeline.png`
 //! (whose cost is the log's length: a 4096-bin envelope) and one
-//! `contact-NN.png` (the cost of each contact).
+//! `contact-NN.png` (the cost of each contact); and the locate pass itself
+//! with and without the collector (what collecting costs).
 //!
 //! `cargo bench -p ftloc-cli --bench plot`; set `FTLOC_BENCH_PLOT_SECS` to
 //! another log length (s) for a quicker run.
@@ -54,6 +55,14 @@ fn plots(c: &mut Criterion) {
     let dir = tempfile::tempdir().unwrap();
     let mut group = c.benchmark_group("plot");
     group.sample_size(10);
+    let run = |collect: bool| {
+        let source = Input::Arrays(Box::new(ArrayInput::new(log).unwrap()));
+        let mut collector = collect.then(|| PlotCollector::new(config.use_differences));
+        let report = locate_with(source, config, "N*m", collector.as_mut()).unwrap();
+        black_box((report.json.contacts.len(), collector.map(PlotCollector::finish)))
+    };
+    group.bench_function("locate", |b| b.iter(|| run(false)));
+    group.bench_function("locate_with_collector", |b| b.iter(|| run(true)));
     group.bench_function("timeline_png", |b| {
         b.iter(|| draw_timeline(&dir.path().join("timeline.png"), black_box(&data), &report.json).unwrap())
     });

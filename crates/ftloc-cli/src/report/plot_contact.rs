@@ -114,7 +114,12 @@ fn caption(
             mm(s[2], 3)
         ),
         _ => format!(
-            "not observable (the force directions hardly turned): on the line through ({}, {}, {}) mm along ({:.3}, {:.3}, {:.3})",
+            "no point ({}): the contact is on the line through ({}, {}, {}) mm along ({:.3}, {:.3}, {:.3})",
+            if c.spread_deg < 3.0 {
+                "not observable: the force directions hardly turned"
+            } else {
+                "not observable: see the flags"
+            },
             mm(c.line.point[0], 2),
             mm(c.line.point[1], 2),
             mm(c.line.point[2], 2),
