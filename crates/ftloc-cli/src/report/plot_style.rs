@@ -77,8 +77,15 @@ pub fn columns<const N: usize>(
                 c.hi = c.hi.max(b.max[k]);
             }
             _ => {
+                // Several bins to a pixel: the pixel's centre, so that the
+                // columns are one pixel apart with no gaps.
+                let time = if bins.len() as f64 > width {
+                    t0 + (index as f64 + 0.5) * span / width
+                } else {
+                    mid
+                };
                 out.push(Column {
-                    time_secs: mid - offset_secs,
+                    time_secs: time - offset_secs,
                     lo: b.min[k],
                     hi: b.max[k],
                 });
