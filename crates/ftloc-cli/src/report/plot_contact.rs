@@ -15,7 +15,7 @@ use plotters::prelude::*;
 
 use super::plot_data::{ContactPlot, PlotData};
 use super::plot_style::{
-    AXIS_COLOURS, BLUE, CAPTION_PX, Chart, GRID, INK, LABEL_PX, Mark, PURPLE, TITLE_PX, VERMILLION, columns,
+    AXIS_COLOURS, BLUE, CAPTION_PX, Chart, GRID, INK, LABEL_PX, Mark, SHADE, TITLE_PX, VERMILLION, columns,
     draw_envelope, legend_row, padded, render, sig, union,
 };
 use super::plot_timeline::{EPOCH_SECS, wrap};
@@ -196,21 +196,21 @@ fn wrench_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, offset: f64, t
         .x_label_area_size(46)
         .y_label_area_size(80)
         .build_cartesian_2d(x.0..x.1, y0..y1)?;
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(r.t_start - offset, y0), (r.t_end - offset, y1)],
+        SHADE.filled(),
+    )))?;
     chart
         .configure_mesh()
         .x_desc(if offset != 0.0 { "time after t0 (s)" } else { "time (s)" })
         .y_desc(format!("{} ({unit}), frame {frame}", title.to_lowercase()))
         .label_style(("sans-serif", LABEL_PX))
         .axis_desc_style(("sans-serif", LABEL_PX + 1))
-        .light_line_style(WHITE)
+        .max_light_lines(0)
         .bold_line_style(GRID)
         .x_labels(8)
         .y_labels(6)
         .draw()?;
-    chart.draw_series(std::iter::once(Rectangle::new(
-        [(r.t_start - offset, y0), (r.t_end - offset, y1)],
-        PURPLE.mix(0.18).filled(),
-    )))?;
     let (width_px, _) = chart.plotting_area().dim_in_pixel();
     for (i, colour) in AXIS_COLOURS.into_iter().enumerate() {
         let k = first + i;
@@ -331,7 +331,7 @@ fn plane_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, (a, b): (usize,
         .y_desc(format!("{} (mm), frame {frame}", NAMES[b]))
         .label_style(("sans-serif", LABEL_PX - 1))
         .axis_desc_style(("sans-serif", LABEL_PX + 1))
-        .light_line_style(WHITE)
+        .max_light_lines(0)
         .bold_line_style(GRID)
         .x_labels(6)
         .y_labels(6)
@@ -437,7 +437,7 @@ fn residual_panel(area: &Area<'_>, plot: &ContactPlot, data: &PlotData, frame: &
         .y_desc(format!("residual (N·mm), frame {frame}"))
         .label_style(("sans-serif", LABEL_PX))
         .axis_desc_style(("sans-serif", LABEL_PX + 1))
-        .light_line_style(WHITE)
+        .max_light_lines(0)
         .bold_line_style(GRID)
         .x_labels(10)
         .y_labels(6)

@@ -22,8 +22,11 @@ pub const GREEN: RGBColor = RGBColor(0, 158, 115);
 pub const BLUE: RGBColor = RGBColor(0, 114, 178);
 /// Okabe-Ito vermillion: the estimate's ellipses, spikes, flags.
 pub const VERMILLION: RGBColor = RGBColor(213, 94, 0);
-/// Okabe-Ito reddish purple: the shading of events.
-pub const PURPLE: RGBColor = RGBColor(204, 121, 167);
+/// The shading of events: Okabe-Ito reddish purple (204, 121, 167) at
+/// 20 % on white, opaque (drawn
+/// under the grid and the data; an opaque fill is a fast path of the
+/// bitmap backend, a translucent one blends every pixel).
+pub const SHADE: RGBColor = RGBColor(245, 229, 237);
 /// Near-black for magnitudes and text.
 pub const INK: RGBColor = RGBColor(20, 20, 20);
 /// Grid lines.

@@ -11,7 +11,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::plot_data::{PlotData, channels};
 use super::plot_style::{
-    AXIS_COLOURS, CAPTION_PX, Chart, GRID, INK, LABEL_PX, Mark, PURPLE, TITLE_PX, VERMILLION, columns, draw_envelope,
+    AXIS_COLOURS, CAPTION_PX, Chart, GRID, INK, LABEL_PX, Mark, SHADE, TITLE_PX, VERMILLION, columns, draw_envelope,
     legend_row, padded, render, union,
 };
 
@@ -115,10 +115,7 @@ pub fn draw_timeline(path: &Path, data: &PlotData, json: &LocateJson) -> anyhow:
                 (Mark::Line(AXIS_COLOURS[1], 1), "fy, my".into()),
                 (Mark::Line(AXIS_COLOURS[2], 1), "fz, mz".into()),
                 (Mark::Dashed(INK, 2), "baseline (quiet level; component colours)".into()),
-                (
-                    Mark::Shade(PURPLE, 0.22),
-                    "event, numbered (vermillion: flagged)".into(),
-                ),
+                (Mark::Shade(SHADE, 1.0), "event, numbered (vermillion: flagged)".into()),
                 (Mark::Triangle(VERMILLION), "spike removed".into()),
             ],
         )?;
@@ -202,27 +199,25 @@ fn panel(
         .x_label_area_size(48)
         .y_label_area_size(86)
         .build_cartesian_2d(x.0..x.1, y0..y1)?;
+    let (width_px, _) = chart.plotting_area().dim_in_pixel();
+    let px_secs = (x.1 - x.0) / f64::from(width_px.max(1));
+    // Events: shading at least one pixel wide, under the grid.
+    chart.draw_series(json.contacts.iter().map(|c| {
+        let a = c.t_start - axis.offset;
+        let b = (c.t_end - axis.offset).max(a + px_secs);
+        Rectangle::new([(a, y0), (b, y1)], SHADE.filled())
+    }))?;
     chart
         .configure_mesh()
         .x_desc(axis.label())
         .y_desc(quantity.axis_label(&json.frame))
         .label_style(("sans-serif", LABEL_PX))
         .axis_desc_style(("sans-serif", CAPTION_PX))
-        .light_line_style(WHITE)
+        .max_light_lines(0)
         .bold_line_style(GRID)
         .x_labels(12)
         .y_labels(8)
         .draw()?;
-    let (width_px, _) = chart.plotting_area().dim_in_pixel();
-    let px_secs = (x.1 - x.0) / f64::from(width_px.max(1));
-
-    // Events: shading at least one pixel wide.
-    let shade = PURPLE.mix(0.22).filled();
-    chart.draw_series(json.contacts.iter().map(|c| {
-        let a = c.t_start - axis.offset;
-        let b = (c.t_end - axis.offset).max(a + px_secs);
-        Rectangle::new([(a, y0), (b, y1)], shade)
-    }))?;
     // Baselines dashed under the data, so that the data stays readable.
     for (k, colour) in (first..first + 4).zip([INK, AXIS_COLOURS[0], AXIS_COLOURS[1], AXIS_COLOURS[2]]) {
         let style = colour.stroke_width(2);
