@@ -155,6 +155,19 @@ fn spikes_motion_payload_and_an_unobservable_contact() {
 }
 
 #[test]
+fn no_contact_gives_the_timeline_and_the_page() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (sim, _) = simulate(tmp.path(), "spikes-only", 1);
+    let dir = tmp.path().join("plot");
+    let json = locate_plot(&sim.join("wrench.csv"), &dir, &[]);
+    assert!(json["contacts"].as_array().unwrap().is_empty());
+    assert!(json["log"]["spikes"].as_u64().unwrap() > 0);
+    check_folder(&dir, &json, "spikes-only");
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    assert!(!html.contains("<table"), "no table without contacts");
+}
+
+#[test]
 fn bag_input_and_stale_pictures_removed() {
     let tmp = tempfile::tempdir().unwrap();
     let (sim, _) = simulate(tmp.path(), "press", 3);

@@ -76,7 +76,7 @@ pub fn draw_timeline(path: &Path, data: &PlotData, json: &LocateJson) -> anyhow:
         "{} samples over {:.3} s{}, method {}: {} contact{} (shaded, numbered; vermillion = flagged), {} spike{} removed (▲). \
          Sensor frame `{}`; the wrench as ftloc sees it (after payload compensation, spike removal, filtering){}",
         log.map_or(0, |l| l.samples),
-        span.1 - span.0,
+        t_last - t_first,
         log.and_then(|l| l.rate_hz)
             .map_or(String::new(), |r| format!(" at {r} Hz")),
         json.method,
@@ -232,6 +232,13 @@ fn panel(
         let (colour, width) = if i == 0 { (INK, 2) } else { (AXIS_COLOURS[i - 1], 1) };
         let cols = columns(data.timeline.bins(), k, axis.span, width_px, axis.offset);
         draw_envelope(&mut chart, &cols, colour, width)?;
+    }
+    if data.timeline.bins().is_empty() {
+        chart.draw_series(std::iter::once(Text::new(
+            "no sample reached the event layer: the log is too short, or its noise could not be estimated (see the warnings)",
+            (x.0 + 0.02 * (x.1 - x.0), 0.5 * (y0 + y1)),
+            ("sans-serif", CAPTION_PX).into_font().color(&INK),
+        )))?;
     }
     if quantity == Quantity::Force {
         // Event numbers, skipping those that would overlap.
