@@ -163,3 +163,26 @@ def test_the_gil_is_released_during_a_long_locate(press):
     # The other thread kept running: ticks spread over the call, not only before and after.
     assert end - start > 0.05
     assert len(during) >= 0.2 * (end - start) / 0.0011, (len(during), end - start)
+
+
+def test_locate_draws_the_pictures_of_plot_as_the_cli(cli, press, tmp_path):
+    log = press / "wrench.csv"
+    expected = cli.json("locate", log, "--format", "json", "--plot", tmp_path / "cli")
+    got = ftloc.locate(log, plot=tmp_path / "py")
+    assert got == expected
+    names = sorted(p.name for p in (tmp_path / "py").iterdir())
+    assert names == ["contact-01.png", "contact-02.png", "contact-03.png", "index.html", "timeline.png"]
+    assert names == sorted(p.name for p in (tmp_path / "cli").iterdir())
+    # The same drawing of the same data.
+    for name in names:
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    arrays = ftloc.read_log(log)
+    got = ftloc.locate_arrays(arrays["t"], arrays["wrench"], plot=tmp_path / "arrays")
+    assert got["contacts"] == expected["contacts"]
+    assert sorted(p.name for p in (tmp_path / "arrays").iterdir()) == names
+    # A file in the way: the CLI's message.
+    (tmp_path / "file").write_text("x")
+    message = cli.error("locate", log, "--plot", tmp_path / "file")
+    with pytest.raises(ValueError) as err:
+        ftloc.locate(log, plot=tmp_path / "file")
+    assert str(err.value) == message
