@@ -164,6 +164,41 @@ mod tests {
     }
 
     #[test]
+    fn the_feet_of_the_common_perpendicular_of_oblique_skew_lines() {
+        // Line 1 along x through (-0.2, 0, 0); line 2 at 60° to it through
+        // (0.3, 0, 0.2) + 0.7 u₂. The common perpendicular joins (0.3, 0, 0)
+        // and (0.3, 0, 0.2): both feet away from the lines' given points.
+        let u2 = Vector3::new(60f64.to_radians().cos(), 60f64.to_radians().sin(), 0.0);
+        let l1 = LineOfAction {
+            point: Vector3::new(-0.2, 0.0, 0.0),
+            direction: Vector3::x(),
+            pitch_m: 0.0,
+        };
+        let l2 = LineOfAction {
+            point: Vector3::new(0.3, 0.0, 0.2) + 0.7 * u2,
+            direction: u2,
+            pitch_m: 0.0,
+        };
+        let c = closest_points(&l1, &l2, 0.0).unwrap();
+        assert_relative_eq!(c.on_first, Vector3::new(0.3, 0.0, 0.0), epsilon = 1e-14);
+        assert_relative_eq!(c.on_second, Vector3::new(0.3, 0.0, 0.2), epsilon = 1e-14);
+        assert_relative_eq!(c.distance_m, 0.2, epsilon = 1e-14);
+        assert_relative_eq!(c.angle_rad, 60f64.to_radians(), epsilon = 1e-14);
+        // A line given by any point of it (not the foot nearest the origin)
+        // projects the same way.
+        let vertical = LineOfAction {
+            point: Vector3::new(0.1, 0.2, 0.3),
+            direction: Vector3::z(),
+            pitch_m: 0.0,
+        };
+        assert_relative_eq!(
+            vertical.project(&Vector3::new(0.5, 0.2, 0.9)),
+            Vector3::new(0.1, 0.2, 0.9),
+            epsilon = 1e-15
+        );
+    }
+
+    #[test]
     fn the_angle_and_the_parallel_threshold() {
         let x = LineOfAction {
             point: Vector3::zeros(),
