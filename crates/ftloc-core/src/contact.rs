@@ -154,4 +154,60 @@ pub struct ContactResult {
     pub outlier_fraction: Option<f64>,
     /// Standard deviation (m) of the mean pitch from the noise model.
     pub pitch_std_m: f64,
+    /// The mean wrench of the estimated samples with its covariance (the
+    /// line of action's uncertainty, for a tool mesh); `None` from the
+    /// streaming estimator.
+    pub mean_wrench: Option<MeanWrench>,
+}
+
+/// The mean wrench of an event's estimated samples and its covariance under
+/// the noise model: what fixes the event's line of action when the force
+/// does not turn (the Plücker line of the mean wrench), with the
+/// uncertainty a tool mesh needs to turn that line into a point
+/// (crates/ftloc-mesh, docs/estimators.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeanWrench {
+    /// The mean of the (baseline-subtracted, with differences) wrenches the
+    /// estimate was computed from, unweighted.
+    pub wrench: crate::wrench::Wrench,
+    /// Its 6×6 covariance `[force; torque]` (N², N²·m, N²·m²): the sensor
+    /// noise `Σ / n` of the `n` samples plus each baseline level's share
+    /// `κ̄² Σ / n_level`, `κ̄` the mean weight of that level in the samples'
+    /// baselines. Filtering (`--lowpass`) correlates samples and is not in it.
+    pub covariance: nalgebra::Matrix6<f64>,
+}
+
+impl MeanWrench {
+    /// The mean and covariance of `wrenches` (already baseline-subtracted,
+    /// taken at `times`) under `noise`, with the uncertainty of `baseline`'s
+    /// levels when `baseline` is given; `None` for no sample.
+    pub fn of(
+        wrenches: &[crate::wrench::Wrench],
+        times: &[f64],
+        noise: &crate::noise::NoiseModel,
+        baseline: Option<&BaselineModel>,
+    ) -> Option<Self> {
+        let n = wrenches.len();
+        if n == 0 {
+            return None;
+        }
+        let sum = wrenches
+            .iter()
+            .fold(nalgebra::Vector6::zeros(), |acc, w| acc + w.to_vector());
+        let mut covariance = *noise.covariance() / n as f64;
+        if let Some(model) = baseline {
+            let alpha_mean = times.iter().map(|t| model.after_weight(*t)).sum::<f64>() / n as f64;
+            for (level, weight) in [(&model.before, 1.0 - alpha_mean), (&model.after, alpha_mean)] {
+                if let Some(level) = level
+                    && level.effective_samples > 0.0
+                {
+                    covariance += *noise.covariance() * (weight * weight / level.effective_samples);
+                }
+            }
+        }
+        Some(Self {
+            wrench: crate::wrench::Wrench::from_vector(&(sum / n as f64)),
+            covariance,
+        })
+    }
 }

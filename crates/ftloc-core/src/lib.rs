@@ -70,7 +70,7 @@ pub mod streaming;
 pub mod surface;
 pub mod wrench;
 
-pub use contact::{ContactFlag, ContactFlags, ContactResult};
+pub use contact::{ContactFlag, ContactFlags, ContactResult, MeanWrench};
 pub use error::{CoreError, Result};
 pub use estimate::{Diagnostics, Estimate};
 pub use events::{DetectorStatus, EventConfig, EventDetector, Segmenter};

@@ -788,6 +788,7 @@ impl StreamingEstimator {
             spikes: slot.spikes - slot.recent_spikes.iter().filter(|t| **t > slot.t_end).count() as u64,
             outlier_fraction: None,
             pitch_std_m: pitch_std(&moments, &noise),
+            mean_wrench: None,
         })
     }
 

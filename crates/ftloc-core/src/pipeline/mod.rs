@@ -632,6 +632,12 @@ impl ContactLocator {
                 spikes,
                 outlier_fraction: fit.outlier_fraction,
                 pitch_std_m,
+                mean_wrench: crate::contact::MeanWrench::of(
+                    &wrenches[lo..hi],
+                    &times[lo..hi],
+                    &noise,
+                    (differences && self.config.baseline_uncertainty).then_some(&baseline),
+                ),
             });
         }
         // Saturation intervals before every open event can go.
