@@ -82,6 +82,32 @@ pub struct ContactJson {
     /// The quiet levels the event was measured against.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub baseline: Option<BaselineJson>,
+    /// With `--tool-mesh`: which estimate `point` is, `wrench` (the
+    /// geometry-free one, or none), `mesh` (the line of action's entry into
+    /// the mesh) or `fused` (the geometry-free point constrained to the
+    /// surface); absent without a mesh.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<String>,
+    /// With `--tool-mesh`: what the mesh said about this contact.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<MeshContactJson>,
+}
+
+/// What the tool's mesh said about one contact (`--tool-mesh`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeshContactJson {
+    /// Crossings of the line of action with the mesh where the force
+    /// pushes in (more than one on a concave tool).
+    pub inward_crossings: usize,
+    /// The surface's unit outward normal at the point, when there is one.
+    pub normal: Option<[f64; 3]>,
+    /// For a contact observable without the mesh: the chi-square (1 degree
+    /// of freedom) of its point's offset from the surface along the normal;
+    /// above 10.83 it is flagged `off_surface` and not snapped.
+    pub surface_chi_square: Option<f64>,
+    /// The geometry-free point (m) before it was constrained to the surface
+    /// (`source` `fused`).
+    pub wrench_point: Option<[f64; 3]>,
 }
 
 /// The quiet levels subtracted from an event's samples (linearly
@@ -162,6 +188,8 @@ impl ContactJson {
             flags: Vec::new(),
             spikes: 0,
             baseline: None,
+            source: None,
+            mesh: None,
         }
     }
 

@@ -197,6 +197,8 @@ fn non_finite_contacts_are_refused() {
         flags: Vec::new(),
         spikes: 0,
         baseline: None,
+        source: None,
+        mesh: None,
     };
     let dir = bag_support::temp_dir();
     let out = dir.path().join("bad.mcap");

@@ -64,6 +64,7 @@ pub mod rng;
 pub mod scenario;
 pub mod sensor;
 pub mod simulate;
+pub mod stl;
 pub mod tool;
 pub mod truth;
 

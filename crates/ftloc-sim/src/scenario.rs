@@ -201,8 +201,9 @@ pub struct Scenario {
 /// then the robot logs (what real robots do to the event layer: spikes,
 /// motion, taps, a start in contact, a cable, drift, press-and-hold), then
 /// the moving robot with motion data (free motion for `ftloc calibrate`,
-/// contacts at rest and while moving).
-pub const SCENARIO_NAMES: [&str; 23] = [
+/// contacts at rest and while moving), then a box tool with its mesh
+/// (`tool.stl`): straight and turning pushes.
+pub const SCENARIO_NAMES: [&str; 25] = [
     "press",
     "impact",
     "moving-payload",
@@ -226,6 +227,8 @@ pub const SCENARIO_NAMES: [&str; 23] = [
     "free-translation",
     "moving-contacts",
     "moving-contacts-pose",
+    "mesh-straight",
+    "mesh-turning",
 ];
 
 impl Scenario {
@@ -271,6 +274,8 @@ impl Scenario {
             "free-translation" => motion_logs::free_translation(),
             "moving-contacts" => motion_logs::moving_contacts(),
             "moving-contacts-pose" => motion_logs::moving_contacts_pose(),
+            "mesh-straight" => mesh_logs::mesh_straight(),
+            "mesh-turning" => mesh_logs::mesh_turning(),
             _ => Err(SimError::UnknownScenario {
                 name: name.to_string(),
                 known: SCENARIO_NAMES.join(", "),
@@ -432,6 +437,7 @@ fn pose_set(tilts: &[(f64, f64)]) -> Vec<[f64; 4]> {
         .collect()
 }
 
+mod mesh_logs;
 mod motion_logs;
 mod robot_logs;
 

@@ -105,6 +105,10 @@ pub enum Site {
     },
 }
 
+/// A tool's surface as triangles: the vertices (m, sensor frame) and, for
+/// each triangle, three indices into them.
+pub type SurfaceMesh = (Vec<[f64; 3]>, Vec<[u32; 3]>);
+
 /// A point on a tool surface with its outward unit normal, sensor frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactGeometry {
@@ -115,6 +119,42 @@ pub struct ContactGeometry {
 }
 
 impl Tool {
+    /// The tool's surface as a closed triangle mesh (vertices in metres,
+    /// sensor frame; triangles wound counter-clockwise seen from outside),
+    /// for the tools whose surface a mesh gives exactly: the box gripper (12
+    /// triangles). `None` for the curved tools (probe, cylinder), whose
+    /// tessellation would differ from the surface the contacts are on.
+    pub fn surface_mesh(&self) -> Option<SurfaceMesh> {
+        let Tool::BoxGripper {
+            half_extents_m: h,
+            centre_z_m,
+        } = self
+        else {
+            return None;
+        };
+        // Vertex i has the sign of axis k from bit k of i.
+        let vertices = (0..8u32)
+            .map(|i| {
+                let s = |k: u32| if i & (1 << k) != 0 { 1.0 } else { -1.0 };
+                [s(0) * h.x, s(1) * h.y, centre_z_m + s(2) * h.z]
+            })
+            .collect();
+        // The faces -x, +x, -y, +y, -z, +z as quads, outward by the right-hand rule.
+        let quads: [[u32; 4]; 6] = [
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+        ];
+        let triangles = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
+        Some((vertices, triangles))
+    }
+
     /// The default probe of the experiments: 150 mm long, 3 mm ball, 4 mm shaft.
     pub fn default_probe() -> Self {
         Tool::Probe {

@@ -17,6 +17,7 @@ use nalgebra::Vector3;
 pub mod arrays;
 pub mod flags;
 pub mod input;
+pub mod mesh;
 pub mod output;
 pub mod truth;
 
@@ -93,6 +94,9 @@ pub struct LocateArgs {
     /// The input flags shared with `calibrate` (units, CSV layout, bag topics).
     #[command(flatten)]
     pub input: InputArgs,
+    /// `--tool-mesh`, `--mesh-unit`, `--mesh-pose`.
+    #[command(flatten)]
+    pub mesh: mesh::MeshArgs,
 }
 
 /// What a locate run found: the JSON object of `--format json` and what the
@@ -105,6 +109,8 @@ pub struct LocateReport {
     pub summary: RunSummary,
     /// The warnings, one line each, as they are printed on stderr.
     pub warnings: Vec<String>,
+    /// The contacts behind `json.contacts`, in the same order.
+    pub results: Vec<ContactResult>,
 }
 
 /// Runs the command.
@@ -150,8 +156,15 @@ pub fn locate_file_with(args: &LocateArgs, config: LocateConfig) -> anyhow::Resu
         );
     }
     let truth_file = args.truth.as_deref().map(truth::read).transpose()?;
+    let tool_mesh = args.mesh.load()?;
     let source = input::open(&args.file, &args.input)?;
     let mut report = locate(source, config, &args.input.torque_unit)?;
+    if let Some(m) = &tool_mesh {
+        let name = report.json.log.as_ref().map_or(String::new(), |l| l.file.clone());
+        let extra = mesh::apply(m, &report.results, &mut report.json.contacts, &name);
+        report.warnings.splice(0..0, m.warnings.iter().cloned().chain(extra));
+        report.json.warnings = Some(report.warnings.iter().map(|w| w.replace('\n', " ")).collect());
+    }
     if let Some(t) = &truth_file {
         report.warnings.extend(truth_unit_warnings(t, &args.input, &args.truth));
         report.json.warnings = Some(report.warnings.iter().map(|w| w.replace('\n', " ")).collect());
@@ -294,6 +307,7 @@ pub fn locate(mut source: input::Input<'_>, config: LocateConfig, torque_unit: &
             motion: description.motion_sources,
         },
         warnings,
+        results,
     })
 }
 

@@ -4,7 +4,8 @@
 //! CONTRACT wrench-log format, plain CSV with the header first),
 //! `DIR/wrench.meta.json` (its provenance: columns, units, scenario, seed)
 //! and `DIR/truth.json` (events with their points in the sensor frame, the
-//! payload, the faults and every setting).
+//! payload, the faults and every setting), and for a tool with a mesh (the
+//! box gripper) `DIR/tool.stl`.
 //! The scenarios are the presets of [`ftloc_sim::Scenario::by_name`].
 
 use std::fs::{self, File};
@@ -52,7 +53,7 @@ pub fn scenario_help() -> String {
     s.push_str(
         "Writes OUT/wrench.csv (plain CSV, header first: t,fx,fy,fz,tx,ty,tz[,qw,qx,qy,qz][,px,py,pz]\
          [,ax,ay,az,wx,wy,wz]; SI unless wrench.meta.json says N*mm), OUT/wrench.meta.json (columns, units, \
-         scenario, seed), OUT/truth.json and, with motion columns, OUT/payload.json.",
+         scenario, seed), OUT/truth.json, with motion columns OUT/payload.json, and for a box tool OUT/tool.stl (its mesh, metres).",
     );
     s
 }
@@ -160,6 +161,14 @@ pub fn write_simulation(scenario: &Scenario, seed: u64, out_dir: &Path) -> anyho
         let payload_path = out_dir.join("payload.json");
         let json = serde_json::to_string_pretty(&truth.payload).context("serialising the payload")?;
         fs::write(&payload_path, json + "\n").map_err(fail(format!("cannot write {}", payload_path.display())))?;
+    }
+    if let Some((vertices, triangles)) = scenario.tool.surface_mesh() {
+        // The tool's surface for `ftloc locate --tool-mesh` (metres, sensor frame).
+        let stl_path = out_dir.join("tool.stl");
+        let mut bytes = Vec::new();
+        ftloc_sim::stl::write_binary_stl(&mut bytes, &vertices, &triangles)
+            .and_then(|()| fs::write(&stl_path, bytes))
+            .map_err(fail(format!("cannot write {}", stl_path.display())))?;
     }
     Ok(truth)
 }

@@ -2,7 +2,7 @@
 //! table for the flags that occur (docs/locate.md has the same list).
 
 /// Every flag a contact can carry, with its one-line meaning.
-pub const FLAG_MEANINGS: [(&str, &str); 10] = [
+pub const FLAG_MEANINGS: [(&str, &str); 13] = [
     (
         "second_contact_or_torsion",
         "the residuals or the pitch are far above a single point contact's: a second contact, a twisting \
@@ -47,6 +47,21 @@ pub const FLAG_MEANINGS: [(&str, &str); 10] = [
         "split",
         "this event was split from a longer one where the contact point changed (a slide, two touches with \
          no quiet between)",
+    ),
+    (
+        "off_surface",
+        "with --tool-mesh: the point the wrench fixes is far from the mesh's surface in sigma terms (a wrong mesh, \
+         unit or --mesh-pose, or a second contact): it is reported as it is, not snapped to the surface",
+    ),
+    (
+        "ambiguous_on_mesh",
+        "with --tool-mesh: several surface points fit the wrench (the line of action enters a concave tool more \
+         than once); the first along the force is reported",
+    ),
+    (
+        "misses_mesh",
+        "with --tool-mesh: the line of action does not enter the mesh where the force pushes in (a wrong mesh or \
+         pose, or a contact off the tool)",
     ),
 ];
 

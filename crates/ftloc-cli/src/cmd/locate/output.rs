@@ -201,6 +201,10 @@ fn table(result: &LocateJson, summary: &RunSummary) -> String {
     if any_spikes {
         columns.push(("spikes", Align::Right));
     }
+    let any_source = result.contacts.iter().any(|c| c.source.is_some());
+    if any_source {
+        columns.push(("source", Align::Left));
+    }
     if truth.is_some() {
         columns.push(("error (mm)", Align::Right));
         columns.push(("NEES", Align::Right));
@@ -227,6 +231,9 @@ fn table(result: &LocateJson, summary: &RunSummary) -> String {
         if any_spikes {
             row.push(c.spikes.to_string());
         }
+        if any_source {
+            row.push(c.source.clone().unwrap_or_default());
+        }
         if let Some(truth) = truth {
             let r: Option<&TruthContactJson> = truth.contacts.get(i);
             row.push(r.and_then(|r| r.error_m).map_or("-".into(), |e| mm(e, 3)));
@@ -245,6 +252,13 @@ fn table(result: &LocateJson, summary: &RunSummary) -> String {
         "Points are in the sensor frame; ± is one standard deviation per axis (mm); spread is how much the force \
          direction turned during the contact."
     );
+    if any_source {
+        let _ = writeln!(
+            s,
+            "source: wrench (the wrench alone), mesh (where the line of action enters the tool's mesh), fused (the \
+             wrench's point constrained to the mesh's surface)."
+        );
+    }
     for (i, c) in result.contacts.iter().enumerate() {
         if !c.observable {
             let p = c.line.point;
@@ -356,6 +370,8 @@ mod tests {
             },
             spikes: 0,
             baseline: None,
+            source: None,
+            mesh: None,
         }
     }
 

@@ -178,7 +178,12 @@ pub fn compare(file: &str, truth: &TruthFile, contacts: &[ContactJson]) -> Truth
                 if let Some(n) = row.nees {
                     nees_values.push(n);
                 }
-                if !e.observable {
+                if !e.observable && c.source.as_deref() == Some("mesh") {
+                    row.note = Some(
+                        "the truth says the force direction does not change enough to fix a point: the tool's mesh fixed it"
+                            .into(),
+                    );
+                } else if !e.observable {
                     row.note = Some("the truth says the force direction does not change enough to fix a point".into());
                 }
             }
@@ -313,6 +318,8 @@ mod tests {
             flags: Vec::new(),
             spikes: 0,
             baseline: None,
+            source: None,
+            mesh: None,
         }
     }
 
