@@ -165,9 +165,4 @@ impl ToolMesh {
             CompositeShapeRef(&self.trimesh).project_local_point_and_get_feature(&Point3::from(*p));
         (projection.point.coords, triangle)
     }
-
-    /// Whether `p` is inside the closed surface.
-    pub fn contains(&self, p: &Vector3<f64>) -> bool {
-        self.trimesh.contains_local_point(&Point3::from(*p))
-    }
 }
