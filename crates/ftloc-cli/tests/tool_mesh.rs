@@ -252,11 +252,11 @@ fn bad_meshes_and_flags_exit_2_with_one_line_and_doubtful_ones_warn() {
         ),
         (
             vec!["--tool-mesh".into(), path("garbage.stl")],
-            "garbage.stl: not a valid STL file",
+            "garbage.stl: line 4: not a valid STL file",
         ),
         (
             vec!["--tool-mesh".into(), path("bad.obj")],
-            "bad.obj: not a valid OBJ file",
+            "bad.obj: line 3: not a valid OBJ file",
         ),
         (
             vec!["--tool-mesh".into(), path("box.ply")],

@@ -6,12 +6,12 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum MeshError {
     /// The file could not be opened or read.
-    #[error("{path}: cannot read the mesh: {source}; check the path given to --tool-mesh")]
+    #[error("{path}: cannot read the mesh: {error}; check the path given to --tool-mesh")]
     Read {
         /// The file.
         path: PathBuf,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The file's extension is neither STL nor OBJ.
     #[error("{path}: unknown mesh format {extension:?}; give an .stl (binary or ASCII) or .obj file")]
@@ -22,10 +22,12 @@ pub enum MeshError {
         extension: String,
     },
     /// The reader refused the file's content.
-    #[error("{path}: not a valid {format} file: {reason}; export the tool's mesh again as {format}")]
+    #[error("{path}: {}not a valid {format} file: {reason}; export the tool's mesh again as {format}", line.map_or(String::new(), |l| format!("line {l}: ")))]
     Parse {
         /// The file.
         path: PathBuf,
+        /// The first line (from 1) found at fault, when one is.
+        line: Option<usize>,
         /// `STL` or `OBJ`.
         format: &'static str,
         /// The reader's message.

@@ -109,9 +109,9 @@ pub fn load_mesh(path: &Path, unit: MeshUnit, sensor_from_mesh: &Isometry3<f64>)
         .and_then(|e| e.to_str())
         .unwrap_or("")
         .to_ascii_lowercase();
-    let read_error = |source| MeshError::Read {
+    let read_error = |error| MeshError::Read {
         path: path.to_owned(),
-        source,
+        error,
     };
     let (vertices, triangles) = match extension.as_str() {
         "stl" => {
@@ -170,9 +170,55 @@ pub fn load_mesh(path: &Path, unit: MeshUnit, sensor_from_mesh: &Isometry3<f64>)
 fn parse_error(path: &Path, format: &'static str, e: impl std::fmt::Display) -> MeshError {
     MeshError::Parse {
         path: path.to_owned(),
+        line: std::fs::read(path).ok().and_then(|bytes| line_at_fault(&bytes, format)),
         format,
         reason: e.to_string().replace('\n', " "),
     }
+}
+
+/// The first line (from 1) of a text mesh that its reader must refuse, for
+/// the message: an ASCII STL `vertex` or `facet normal` line without three
+/// numbers; an OBJ `v` line without three numbers or an `f` line with an
+/// index that is not a vertex. `None` when no line is (a binary STL, or a
+/// fault of the whole file).
+fn line_at_fault(bytes: &[u8], format: &str) -> Option<usize> {
+    let text = std::str::from_utf8(bytes).ok()?;
+    let numbers = |rest: &str, n: usize| {
+        let parts: Vec<&str> = rest.split_whitespace().collect();
+        parts.len() >= n && parts[..n].iter().all(|p| p.parse::<f64>().is_ok_and(f64::is_finite))
+    };
+    if format == "STL" {
+        return text
+            .lines()
+            .position(|l| {
+                let l = l.trim();
+                l.strip_prefix("vertex ")
+                    .or_else(|| l.strip_prefix("facet normal "))
+                    .is_some_and(|rest| !numbers(rest, 3))
+                    || l == "vertex"
+            })
+            .map(|i| i + 1);
+    }
+    let vertices = text.lines().filter(|l| l.trim_start().starts_with("v ")).count() as i64;
+    text.lines()
+        .position(|l| {
+            let l = l.trim_start();
+            if let Some(rest) = l.strip_prefix("v ") {
+                return !numbers(rest, 3);
+            }
+            let Some(rest) = l.strip_prefix("f ") else {
+                return false;
+            };
+            let indices: Vec<Option<i64>> = rest
+                .split_whitespace()
+                .map(|c| c.split('/').next().and_then(|i| i.parse().ok()))
+                .collect();
+            indices.len() < 3
+                || indices
+                    .iter()
+                    .any(|i| i.is_none_or(|i| i == 0 || i > vertices || i < -vertices))
+        })
+        .map(|i| i + 1)
 }
 
 /// The warnings about a loaded mesh: its size, its distance, whether it is
