@@ -239,8 +239,12 @@ fn _locate_arrays(
                 config.payload = payload;
                 config.validate()?;
             }
+            let tool_mesh = args.mesh.load()?;
             let source = Input::Arrays(Box::new(ArrayInput::new(log)?));
-            let report = locate::locate(source, config, &args.input.torque_unit)?;
+            let mut report = locate::locate(source, config, &args.input.torque_unit)?;
+            if let Some(m) = &tool_mesh {
+                locate::mesh::apply_to_report(m, &mut report);
+            }
             Ok((serde_json::to_string(&report.json)?, report.warnings))
         };
         run().map_err(|e| py_error(&e))

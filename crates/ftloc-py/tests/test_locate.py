@@ -163,3 +163,16 @@ def test_the_gil_is_released_during_a_long_locate(press):
     # The other thread kept running: ticks spread over the call, not only before and after.
     assert end - start > 0.05
     assert len(during) >= 0.2 * (end - start) / 0.0011, (len(during), end - start)
+
+
+def test_locate_with_the_tool_mesh_is_the_cli_json(cli, tmp_path):
+    box = tmp_path / "box"
+    cli.run("simulate", "mesh-straight", "--seed", "1", "--out", str(box))
+    log, mesh = box / "wrench.csv", box / "tool.stl"
+    expected = cli.json("locate", log, "--format", "json", "--tool-mesh", mesh)
+    assert [c["source"] for c in expected["contacts"]] == ["mesh"] * 5
+    assert all(c["observable"] for c in expected["contacts"])
+    assert ftloc.locate(log, tool_mesh=mesh) == expected
+    arrays = ftloc.read_log(log)
+    got = ftloc.locate_arrays(arrays["t"], arrays["wrench"], tool_mesh=mesh)
+    assert got["contacts"] == expected["contacts"]

@@ -160,10 +160,7 @@ pub fn locate_file_with(args: &LocateArgs, config: LocateConfig) -> anyhow::Resu
     let source = input::open(&args.file, &args.input)?;
     let mut report = locate(source, config, &args.input.torque_unit)?;
     if let Some(m) = &tool_mesh {
-        let name = report.json.log.as_ref().map_or(String::new(), |l| l.file.clone());
-        let extra = mesh::apply(m, &report.results, &mut report.json.contacts, &name);
-        report.warnings.splice(0..0, m.warnings.iter().cloned().chain(extra));
-        report.json.warnings = Some(report.warnings.iter().map(|w| w.replace('\n', " ")).collect());
+        mesh::apply_to_report(m, &mut report);
     }
     if let Some(t) = &truth_file {
         report.warnings.extend(truth_unit_warnings(t, &args.input, &args.truth));

@@ -43,6 +43,15 @@ impl MeshArgs {
     }
 }
 
+/// [`apply`] to a whole locate report: its contacts, and the mesh's
+/// warnings first among its warnings (stderr's and the JSON's).
+pub fn apply_to_report(mesh: &LoadedMesh, report: &mut super::LocateReport) {
+    let name = report.json.log.as_ref().map_or(String::new(), |l| l.file.clone());
+    let extra = apply(mesh, &report.results, &mut report.json.contacts, &name);
+    report.warnings.splice(0..0, mesh.warnings.iter().cloned().chain(extra));
+    report.json.warnings = Some(report.warnings.iter().map(|w| w.replace('\n', " ")).collect());
+}
+
 /// Each contact of `json` (in the order of `results`) on `mesh`: `point`,
 /// `std`, `covariance` and `observable` from the mesh estimate when there
 /// is one, `source`, `mesh` and the mesh flags always. Returns the
