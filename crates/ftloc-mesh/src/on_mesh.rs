@@ -268,7 +268,9 @@ struct Solution {
 
 /// The most likely surface point from a facet: constrain to its plane,
 /// project the result onto the mesh, take that facet's plane, until the
-/// point stays (at most 8 passes).
+/// point stays (at most 8 passes). When the plane's optimum is not on the
+/// surface (over a gap, past an edge), the surface point nearest it, with
+/// its full Mahalanobis distance as the chi-square.
 fn solve_from(
     mesh: &ToolMesh,
     p: &Vector3<f64>,
@@ -295,12 +297,26 @@ fn solve_from(
         on_surface = next;
         triangle = next_triangle;
     }
-    best.unwrap_or(Solution {
-        point: *p,
-        covariance: *c,
-        chi_square: f64::INFINITY,
-        normal: Vector3::zeros(),
-    })
+    let Some(mut best) = best else {
+        return Solution {
+            point: *p,
+            covariance: *c,
+            chi_square: f64::INFINITY,
+            normal: Vector3::zeros(),
+        };
+    };
+    // The plane's optimum off its facet (over a gap, past an edge): the
+    // surface point nearest it stands in, its chi-square the Mahalanobis
+    // distance of that point (under C plus the surface's own error).
+    let (on_surface, _) = mesh.project(&best.point);
+    if (on_surface - best.point).norm() > (3.0 * surface_std_m).max(1e-6) {
+        let n = best.normal;
+        let s = c + n * n.transpose() * (surface_std_m * surface_std_m);
+        let d = on_surface - p;
+        best.chi_square = s.try_inverse().map_or(f64::INFINITY, |si| d.dot(&(si * d)));
+        best.point = on_surface;
+    }
+    best
 }
 
 fn fuse(

@@ -283,3 +283,42 @@ fn two_fingers_make_a_push_ambiguous_and_a_miss_is_flagged() {
     );
     assert_eq!(e.flags, vec![MeshFlag::AmbiguousOnMesh]);
 }
+
+/// An observable contact: the point `p` with covariance `c`, the force
+/// along `force`.
+fn observable(p: Vector3<f64>, c: Matrix3<f64>, force: Vector3<f64>) -> ContactResult {
+    let mut r = straight_push(p, force, Matrix6::identity() * 1e-6);
+    r.estimate.point = Some(p);
+    r.estimate.covariance = Some(c);
+    r.estimate.diagnostics.observable = true;
+    r
+}
+
+#[test]
+fn a_point_over_the_gap_between_fingers_is_off_the_surface_and_a_near_one_is_fused() {
+    let mut tris = cuboid([-0.03, -0.01, 0.05], [-0.01, 0.01, 0.1]);
+    tris.extend(cuboid([0.01, -0.01, 0.05], [0.03, 0.01, 0.1]));
+    let mesh = to_mesh(&tris);
+    let c = Matrix3::from_diagonal(&Vector3::new(1e-8, 1e-8, 1e-8));
+    let down = Vector3::new(0.0, 0.0, -5.0);
+    // At the fingers' top height but over the 20 mm gap, 0.1 mm sigma: the
+    // plane z = 0.1 holds it, the surface does not.
+    let e = locate_on_mesh(
+        &mesh,
+        &observable(Vector3::new(0.0, 0.0, 0.1), c, down),
+        &MeshConfig::default(),
+    );
+    assert_eq!(e.source, Source::Wrench, "{e:?}");
+    assert_eq!(e.flags, vec![MeshFlag::OffSurface]);
+    // 0.1 mm above a finger's top face: fused with it.
+    let p = Vector3::new(0.02, 0.003, 0.1001);
+    let e = locate_on_mesh(&mesh, &observable(p, c, down), &MeshConfig::default());
+    assert_eq!(e.source, Source::Fused, "{e:?}");
+    let q = e.point.unwrap();
+    // Equal sigmas of the point and of the surface: the offset halves.
+    assert!((q.z - 0.10005).abs() < 1e-9 && (q.xy() - p.xy()).norm() < 1e-9, "{q:?}");
+    assert!(e.covariance.unwrap()[(2, 2)] < 0.6 * c[(2, 2)]);
+    let chi = e.surface_chi_square.unwrap();
+    // d² / (σ² + σ_s²) = 1e-8 / (1e-8 + 1e-8)
+    assert!((chi - 0.5).abs() < 1e-6, "{chi}");
+}
