@@ -205,7 +205,7 @@ fn turning_pushes_are_fused_with_an_obj_and_a_misplaced_mesh_is_flagged_not_snap
         .zip(contacts(&plain))
         .zip(truth["events"].as_array().unwrap())
     {
-        let label = e["label"].as_str().unwrap_or("");
+        let label = e["contacts"][0]["label"].as_str().unwrap_or("");
         let on_x = v3(&e["point_in_sensor"]).x.abs() > 0.039;
         if on_x {
             assert_eq!(c["source"], "wrench", "{label}: {c}");
@@ -312,4 +312,46 @@ fn bad_meshes_and_flags_exit_2_with_one_line_and_doubtful_ones_warn() {
             .contains("open.stl: the mesh is not closed"),
         "{json}"
     );
+}
+
+#[test]
+fn on_two_fingers_straight_pushes_along_x_are_ambiguous_and_turning_ones_are_resolved() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, truth) = simulate(dir.path(), "mesh-fingers-straight", 4);
+    let mesh = out.join("tool.stl");
+    let json = run_json(
+        &["locate", "--tool-mesh", mesh.to_str().unwrap()],
+        &out.join("wrench.csv"),
+    );
+    let events = truth["events"].as_array().unwrap();
+    assert_eq!(contacts(&json).len(), events.len());
+    for (c, e) in contacts(&json).iter().zip(events) {
+        let label = e["contacts"][0]["label"].as_str().unwrap();
+        let flags = c["flags"]
+            .as_array()
+            .map_or(vec![], |f| f.iter().map(|x| x.to_string()).collect());
+        let error_m = (v3(&c["point"]) - v3(&e["point_in_sensor"])).norm();
+        assert_eq!(c["source"], "mesh", "{label}: {c}");
+        if label.contains("front") {
+            // Only one finger on its line.
+            assert!(flags.is_empty() && c["mesh"]["inward_crossings"] == 1, "{label}: {c}");
+            assert!(error_m < 1e-3, "{label}: {error_m}");
+        } else {
+            // The line along x enters both fingers: flagged; the first
+            // entry along the force is right for an outer face, the other
+            // finger's outer face for an inner one.
+            assert!(flags.contains(&"\"ambiguous_on_mesh\"".to_owned()), "{label}: {c}");
+            assert_eq!(c["mesh"]["inward_crossings"], 2, "{label}: {c}");
+            let expected = if label.contains("outer") { 0.0 } else { 0.05 };
+            assert!((error_m - expected).abs() < 1e-3, "{label}: error {error_m} m");
+        }
+    }
+    // With a turning force the wrench's own point picks the face: no flag,
+    // every point on its finger.
+    let (out, truth) = simulate(dir.path(), "mesh-fingers-turning", 4);
+    let json = run_json(
+        &["locate", "--tool-mesh", mesh.to_str().unwrap()],
+        &out.join("wrench.csv"),
+    );
+    check_against_truth(&json, &truth, "fused");
 }

@@ -201,9 +201,9 @@ pub struct Scenario {
 /// then the robot logs (what real robots do to the event layer: spikes,
 /// motion, taps, a start in contact, a cable, drift, press-and-hold), then
 /// the moving robot with motion data (free motion for `ftloc calibrate`,
-/// contacts at rest and while moving), then a box tool with its mesh
-/// (`tool.stl`): straight and turning pushes.
-pub const SCENARIO_NAMES: [&str; 25] = [
+/// contacts at rest and while moving), then a box tool and a two-finger
+/// tool with their meshes (`tool.stl`): straight and turning pushes.
+pub const SCENARIO_NAMES: [&str; 27] = [
     "press",
     "impact",
     "moving-payload",
@@ -229,6 +229,8 @@ pub const SCENARIO_NAMES: [&str; 25] = [
     "moving-contacts-pose",
     "mesh-straight",
     "mesh-turning",
+    "mesh-fingers-straight",
+    "mesh-fingers-turning",
 ];
 
 impl Scenario {
@@ -276,6 +278,8 @@ impl Scenario {
             "moving-contacts-pose" => motion_logs::moving_contacts_pose(),
             "mesh-straight" => mesh_logs::mesh_straight(),
             "mesh-turning" => mesh_logs::mesh_turning(),
+            "mesh-fingers-straight" => mesh_logs::mesh_fingers_straight(),
+            "mesh-fingers-turning" => mesh_logs::mesh_fingers_turning(),
             _ => Err(SimError::UnknownScenario {
                 name: name.to_string(),
                 known: SCENARIO_NAMES.join(", "),

@@ -33,6 +33,18 @@ pub enum Tool {
         /// Height of the box centre above the sensor origin (m).
         centre_z_m: f64,
     },
+    /// Two parallel fingers, boxes of the same size centred at
+    /// `x = ±spacing_m / 2`, `y = 0`, `z = centre_z_m` (a concave tool: a
+    /// line of action can enter both).
+    TwoFingers {
+        /// Half extents of one finger along x, y, z (m).
+        finger_half_extents_m: Vector3<f64>,
+        /// Distance between the fingers' centres along x (m), more than
+        /// one finger's width.
+        spacing_m: f64,
+        /// Height of the fingers' centres above the sensor origin (m).
+        centre_z_m: f64,
+    },
     /// A cylinder on the axis from `z = base_z_m` to `z = base_z_m + length_m`.
     Cylinder {
         /// Radius (m).
@@ -89,6 +101,20 @@ pub enum Site {
         /// Position along the edge, `[-1, 1]`.
         along: f64,
     },
+    /// On a face of one finger of [`Tool::TwoFingers`]: the finger at `+x`
+    /// when `right`, then as [`Site::Face`] on that finger's box.
+    FingerFace {
+        /// The finger at `+x` when true, at `-x` when false.
+        right: bool,
+        /// The face's normal axis (0, 1, 2).
+        axis: usize,
+        /// The `+` side when true.
+        positive: bool,
+        /// Position along the first other axis, `[-1, 1]`.
+        u: f64,
+        /// Position along the second other axis, `[-1, 1]`.
+        v: f64,
+    },
     /// On a cylinder's side at fraction `z_frac` in `[0, 1]` of its length.
     Side {
         /// Fraction of the length from the base.
@@ -122,39 +148,60 @@ impl Tool {
     /// The tool's surface as a closed triangle mesh (vertices in metres,
     /// sensor frame; triangles wound counter-clockwise seen from outside),
     /// for the tools whose surface a mesh gives exactly: the box gripper (12
-    /// triangles). `None` for the curved tools (probe, cylinder), whose
+    /// triangles) and the two fingers (24, two closed boxes). `None` for the
+    /// curved tools (probe, cylinder), whose
     /// tessellation would differ from the surface the contacts are on.
     pub fn surface_mesh(&self) -> Option<SurfaceMesh> {
-        let Tool::BoxGripper {
-            half_extents_m: h,
-            centre_z_m,
-        } = self
-        else {
-            return None;
-        };
-        // Vertex i has the sign of axis k from bit k of i.
-        let vertices = (0..8u32)
-            .map(|i| {
-                let s = |k: u32| if i & (1 << k) != 0 { 1.0 } else { -1.0 };
-                [s(0) * h.x, s(1) * h.y, centre_z_m + s(2) * h.z]
-            })
-            .collect();
-        // The faces -x, +x, -y, +y, -z, +z as quads, outward by the right-hand rule.
-        let quads: [[u32; 4]; 6] = [
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-        ];
-        let triangles = quads
-            .iter()
-            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
-            .collect();
-        Some((vertices, triangles))
+        match self {
+            Tool::BoxGripper {
+                half_extents_m,
+                centre_z_m,
+            } => Some(box_mesh(half_extents_m, &Vector3::new(0.0, 0.0, *centre_z_m))),
+            Tool::TwoFingers {
+                finger_half_extents_m,
+                spacing_m,
+                centre_z_m,
+            } => {
+                let (mut vertices, mut triangles) =
+                    box_mesh(finger_half_extents_m, &Vector3::new(-spacing_m / 2.0, 0.0, *centre_z_m));
+                let (v2, t2) = box_mesh(finger_half_extents_m, &Vector3::new(spacing_m / 2.0, 0.0, *centre_z_m));
+                let offset = vertices.len() as u32;
+                vertices.extend(v2);
+                triangles.extend(t2.into_iter().map(|t| t.map(|i| i + offset)));
+                Some((vertices, triangles))
+            }
+            _ => None,
+        }
     }
+}
 
+/// A box of half extents `h` centred at `centre`: 8 vertices, 12 triangles
+/// wound outward.
+fn box_mesh(h: &Vector3<f64>, centre: &Vector3<f64>) -> SurfaceMesh {
+    // Vertex i has the sign of axis k from bit k of i.
+    let vertices = (0..8u32)
+        .map(|i| {
+            let s = |k: u32| if i & (1 << k) != 0 { 1.0 } else { -1.0 };
+            [centre.x + s(0) * h.x, centre.y + s(1) * h.y, centre.z + s(2) * h.z]
+        })
+        .collect();
+    // The faces -x, +x, -y, +y, -z, +z as quads, outward by the right-hand rule.
+    let quads: [[u32; 4]; 6] = [
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+    ];
+    let triangles = quads
+        .iter()
+        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+        .collect();
+    (vertices, triangles)
+}
+
+impl Tool {
     /// The default probe of the experiments: 150 mm long, 3 mm ball, 4 mm shaft.
     pub fn default_probe() -> Self {
         Tool::Probe {
@@ -195,6 +242,16 @@ impl Tool {
                 half_extents_m,
                 centre_z_m,
             } => half_extents_m.iter().all(|h| h.is_finite() && *h > 0.0) && centre_z_m.is_finite(),
+            Tool::TwoFingers {
+                finger_half_extents_m,
+                spacing_m,
+                centre_z_m,
+            } => {
+                finger_half_extents_m.iter().all(|h| h.is_finite() && *h > 0.0)
+                    && spacing_m.is_finite()
+                    && *spacing_m > 2.0 * finger_half_extents_m.x
+                    && centre_z_m.is_finite()
+            }
             Tool::Cylinder {
                 radius_m,
                 length_m,
@@ -227,7 +284,7 @@ impl Tool {
         let bad = || SimError::InvalidSetting {
             field: "site",
             value: format!("{site:?} on {self:?}"),
-            reason: "the site does not exist on this tool (probe: tip/shaft, box: face/edge, cylinder: side/cap)",
+            reason: "the site does not exist on this tool (probe: tip/shaft, box: face/edge, two fingers: finger_face, cylinder: side/cap)",
         };
         let unit_range = |x: f64| (-1.0..=1.0).contains(&x);
         let geometry = match (self, *site) {
@@ -318,6 +375,28 @@ impl Tool {
                     point_in_sensor: p + Vector3::new(0.0, 0.0, *centre_z_m),
                     outward_normal: n.normalize(),
                 }
+            }
+            (
+                Tool::TwoFingers {
+                    finger_half_extents_m,
+                    spacing_m,
+                    centre_z_m,
+                },
+                Site::FingerFace {
+                    right,
+                    axis,
+                    positive,
+                    u,
+                    v,
+                },
+            ) => {
+                let finger = Tool::BoxGripper {
+                    half_extents_m: *finger_half_extents_m,
+                    centre_z_m: *centre_z_m,
+                };
+                let mut g = finger.contact_geometry(&Site::Face { axis, positive, u, v })?;
+                g.point_in_sensor.x += if right { spacing_m / 2.0 } else { -spacing_m / 2.0 };
+                g
             }
             (
                 Tool::Cylinder {
