@@ -241,6 +241,7 @@ fn _locate_arrays(
                 config.payload = payload;
                 config.validate()?;
             }
+            let tool_mesh = args.mesh.load()?;
             let source = Input::Arrays(Box::new(ArrayInput::new(log)?));
             if let Some(dir) = &args.plot {
                 ftloc_cli::report::prepare_plot_dir(dir)?;
@@ -248,6 +249,9 @@ fn _locate_arrays(
             let mut collector = args.plot.as_ref().map(|_| PlotCollector::new(config.use_differences));
             let mut report = locate::locate_with(source, config, &args.input.torque_unit, collector.as_mut())?;
             report.plot = collector.map(PlotCollector::finish);
+            if let Some(m) = &tool_mesh {
+                locate::mesh::apply_to_report(m, &mut report);
+            }
             locate::write_plots(&args, &report)?;
             Ok((serde_json::to_string(&report.json)?, report.warnings))
         };

@@ -186,3 +186,16 @@ def test_locate_draws_the_pictures_of_plot_as_the_cli(cli, press, tmp_path):
     with pytest.raises(ValueError) as err:
         ftloc.locate(log, plot=tmp_path / "file")
     assert str(err.value) == message
+
+
+def test_locate_with_the_tool_mesh_is_the_cli_json(cli, tmp_path):
+    box = tmp_path / "box"
+    cli.run("simulate", "mesh-straight", "--seed", "1", "--out", str(box))
+    log, mesh = box / "wrench.csv", box / "tool.stl"
+    expected = cli.json("locate", log, "--format", "json", "--tool-mesh", mesh)
+    assert [c["source"] for c in expected["contacts"]] == ["mesh"] * 5
+    assert all(c["observable"] for c in expected["contacts"])
+    assert ftloc.locate(log, tool_mesh=mesh) == expected
+    arrays = ftloc.read_log(log)
+    got = ftloc.locate_arrays(arrays["t"], arrays["wrench"], tool_mesh=mesh)
+    assert got["contacts"] == expected["contacts"]

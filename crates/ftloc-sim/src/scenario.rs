@@ -201,8 +201,9 @@ pub struct Scenario {
 /// then the robot logs (what real robots do to the event layer: spikes,
 /// motion, taps, a start in contact, a cable, drift, press-and-hold), then
 /// the moving robot with motion data (free motion for `ftloc calibrate`,
-/// contacts at rest and while moving).
-pub const SCENARIO_NAMES: [&str; 23] = [
+/// contacts at rest and while moving), then a box tool and a two-finger
+/// tool with their meshes (`tool.stl`): straight and turning pushes.
+pub const SCENARIO_NAMES: [&str; 27] = [
     "press",
     "impact",
     "moving-payload",
@@ -226,6 +227,10 @@ pub const SCENARIO_NAMES: [&str; 23] = [
     "free-translation",
     "moving-contacts",
     "moving-contacts-pose",
+    "mesh-straight",
+    "mesh-turning",
+    "mesh-fingers-straight",
+    "mesh-fingers-turning",
 ];
 
 impl Scenario {
@@ -271,6 +276,10 @@ impl Scenario {
             "free-translation" => motion_logs::free_translation(),
             "moving-contacts" => motion_logs::moving_contacts(),
             "moving-contacts-pose" => motion_logs::moving_contacts_pose(),
+            "mesh-straight" => mesh_logs::mesh_straight(),
+            "mesh-turning" => mesh_logs::mesh_turning(),
+            "mesh-fingers-straight" => mesh_logs::mesh_fingers_straight(),
+            "mesh-fingers-turning" => mesh_logs::mesh_fingers_turning(),
             _ => Err(SimError::UnknownScenario {
                 name: name.to_string(),
                 known: SCENARIO_NAMES.join(", "),
@@ -432,6 +441,7 @@ fn pose_set(tilts: &[(f64, f64)]) -> Vec<[f64; 4]> {
         .collect()
 }
 
+mod mesh_logs;
 mod motion_logs;
 mod robot_logs;
 

@@ -17,6 +17,7 @@ use nalgebra::Vector3;
 pub mod arrays;
 pub mod flags;
 pub mod input;
+pub mod mesh;
 pub mod output;
 pub mod truth;
 
@@ -100,6 +101,9 @@ pub struct LocateArgs {
     /// The input flags shared with `calibrate` (units, CSV layout, bag topics).
     #[command(flatten)]
     pub input: InputArgs,
+    /// `--tool-mesh`, `--mesh-unit`, `--mesh-pose`.
+    #[command(flatten)]
+    pub mesh: mesh::MeshArgs,
 }
 
 /// What a locate run found: the JSON object of `--format json` and what the
@@ -114,6 +118,8 @@ pub struct LocateReport {
     pub warnings: Vec<String>,
     /// With `--plot`: what the pictures are drawn from ([`write_plots`]).
     pub plot: Option<PlotData>,
+    /// The contacts behind `json.contacts`, in the same order.
+    pub results: Vec<ContactResult>,
 }
 
 /// Runs the command.
@@ -167,6 +173,7 @@ pub fn locate_file_with(args: &LocateArgs, config: LocateConfig) -> anyhow::Resu
         );
     }
     let truth_file = args.truth.as_deref().map(truth::read).transpose()?;
+    let tool_mesh = args.mesh.load()?;
     if let Some(dir) = &args.plot {
         report::prepare_plot_dir(dir)?;
     }
@@ -174,6 +181,9 @@ pub fn locate_file_with(args: &LocateArgs, config: LocateConfig) -> anyhow::Resu
     let source = input::open(&args.file, &args.input)?;
     let mut report = locate_with(source, config, &args.input.torque_unit, collector.as_mut())?;
     report.plot = collector.map(PlotCollector::finish);
+    if let Some(m) = &tool_mesh {
+        mesh::apply_to_report(m, &mut report);
+    }
     if let Some(t) = &truth_file {
         report.warnings.extend(truth_unit_warnings(t, &args.input, &args.truth));
         report.json.warnings = Some(report.warnings.iter().map(|w| w.replace('\n', " ")).collect());
@@ -354,6 +364,7 @@ pub fn locate_with(
         },
         warnings,
         plot: None,
+        results,
     })
 }
 
