@@ -2,14 +2,13 @@
 //! sphere of radius 50 mm written as binary STL): `cargo bench -p
 //! ftloc-mesh --bench mesh_query`. Results: benches/RESULTS.md.
 
+#[path = "../tests/support/mod.rs"]
+mod support;
+
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ftloc_core::ContactResult;
-use ftloc_core::contact::ContactFlags;
-use ftloc_core::estimate::{Diagnostics, Estimate};
-use ftloc_core::events::BaselineModel;
-use ftloc_core::{LineOfAction, MeanWrench, Wrench};
 use ftloc_mesh::{MeshConfig, MeshUnit, ToolMesh, load_mesh, locate_on_mesh};
 use nalgebra::{Isometry3, Matrix6, Point3, Vector3};
 
@@ -66,43 +65,11 @@ fn write_stl(path: &std::path::Path, vertices: &[Point3<f64>], triangles: &[[u32
 
 /// An unobservable contact whose line hits the sphere off-centre.
 fn straight_push() -> ContactResult {
-    let point = Vector3::new(0.012, -0.021, 0.1);
-    let force = Vector3::new(-3.0, 1.0, -8.0);
-    let wrench = Wrench::from_point_force(&point, &force);
-    let line = LineOfAction::from_wrench(&wrench).unwrap();
-    let noise = Matrix6::from_diagonal(&nalgebra::Vector6::new(1e-5, 1e-5, 1e-5, 1e-8, 1e-8, 1e-8));
-    ContactResult {
-        t_start: 0.0,
-        t_end: 1.0,
-        estimate: Estimate {
-            point: None,
-            covariance: None,
-            line,
-            diagnostics: Diagnostics {
-                samples: 1000,
-                observable: false,
-                spread_deg: 0.0,
-                min_information: 0.0,
-                weakest_std_m: f64::INFINITY,
-                weakest_direction: line.direction,
-                residual_rms_nm: 0.0,
-                chi_square: 0.0,
-                dof: 2997.0,
-                mean_pitch_m: 0.0,
-            },
-        },
-        peak_force_n: force.norm(),
-        flags: ContactFlags::empty(),
-        baseline: BaselineModel::default(),
-        event_samples: 1000,
-        spikes: 0,
-        outlier_fraction: None,
-        pitch_std_m: 0.0,
-        mean_wrench: Some(MeanWrench {
-            wrench,
-            covariance: noise,
-        }),
-    }
+    support::straight_push(
+        Vector3::new(0.012, -0.021, 0.1),
+        Vector3::new(-3.0, 1.0, -8.0),
+        Matrix6::from_diagonal(&nalgebra::Vector6::new(1e-5, 1e-5, 1e-5, 1e-8, 1e-8, 1e-8)),
+    )
 }
 
 fn benches(c: &mut Criterion) {

@@ -4,10 +4,10 @@
 //! the line's entry point against a Monte Carlo of the wrench, and the
 //! ambiguity of a concave tool.
 
-use ftloc_core::contact::ContactFlags;
-use ftloc_core::estimate::{Diagnostics, Estimate};
-use ftloc_core::events::BaselineModel;
-use ftloc_core::{ContactResult, LineOfAction, MeanWrench, Wrench};
+mod support;
+use support::straight_push;
+
+use ftloc_core::{ContactResult, LineOfAction, Wrench};
 use ftloc_mesh::on_mesh::line_point_covariance;
 use ftloc_mesh::{MeshConfig, MeshFlag, MeshUnit, Source, ToolMesh, load_mesh, locate_on_mesh, parse_pose};
 use nalgebra::{Isometry3, Matrix3, Matrix6, Point3, Vector3, Vector6};
@@ -153,45 +153,6 @@ fn binary_and_ascii_stl_and_obj_load_the_same_closed_box_and_a_reversed_one_is_t
     assert!((hits[0].point.z - 0.1).abs() < 1e-7, "{hits:?}");
     assert!(parse_pose("0,0,0,1,0,0").is_err() && parse_pose("0,0,0,0,0,0,0").is_err());
     assert!(parse_pose("0,0,nan,1,0,0,0").is_err());
-}
-
-/// A straight push of `force` at `point` with the mean wrench's covariance
-/// `noise`, as the pipeline reports one: no point, the line.
-fn straight_push(point: Vector3<f64>, force: Vector3<f64>, noise: Matrix6<f64>) -> ContactResult {
-    let wrench = Wrench::from_point_force(&point, &force);
-    let line = LineOfAction::from_wrench(&wrench).unwrap();
-    ContactResult {
-        t_start: 0.0,
-        t_end: 1.0,
-        estimate: Estimate {
-            point: None,
-            covariance: None,
-            line,
-            diagnostics: Diagnostics {
-                samples: 1000,
-                observable: false,
-                spread_deg: 0.0,
-                min_information: 0.0,
-                weakest_std_m: f64::INFINITY,
-                weakest_direction: line.direction,
-                residual_rms_nm: 0.0,
-                chi_square: 0.0,
-                dof: 2997.0,
-                mean_pitch_m: 0.0,
-            },
-        },
-        peak_force_n: force.norm(),
-        flags: ContactFlags::empty(),
-        baseline: BaselineModel::default(),
-        event_samples: 1000,
-        spikes: 0,
-        outlier_fraction: None,
-        pitch_std_m: 0.0,
-        mean_wrench: Some(MeanWrench {
-            wrench,
-            covariance: noise,
-        }),
-    }
 }
 
 /// Gaussian draws from a fixed LCG (Box-Muller).
