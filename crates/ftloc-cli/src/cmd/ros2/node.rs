@@ -402,94 +402,77 @@ impl MotionInputs {
 
     /// Everything waiting on the motion topics, into the join.
     fn take(&mut self, join: &mut MotionJoin, wrench_frame: &str) {
-        let read_error = |e: &dyn std::fmt::Display, errors: &mut u64| {
-            *errors += 1;
-            if *errors == 1 {
-                eprintln!("ftloc: warning: a motion message could not be read ({e}); counted as malformed");
-            }
-        };
-        if let (Some((topic, s)), Some(track)) = (&self.imu, join.imu.as_mut()) {
-            loop {
-                match s.take() {
-                    Ok(Some((m, _))) => {
-                        let reading = ImuReading {
-                            specific_force_in_sensor: Vector3::from(m.linear_acceleration.to_array()),
-                            angular_velocity_in_sensor: Vector3::from(m.angular_velocity.to_array()),
-                        };
-                        let finite = reading
-                            .specific_force_in_sensor
-                            .iter()
-                            .chain(reading.angular_velocity_in_sensor.iter())
-                            .all(|v| v.is_finite());
-                        if !finite {
-                            self.malformed += 1;
-                            continue;
-                        }
-                        if !self.imu_frame_warned
-                            && !wrench_frame.is_empty()
-                            && frame_name(&m.header.frame_id) != frame_name(wrench_frame)
-                        {
-                            self.imu_frame_warned = true;
-                            eprintln!(
-                                "ftloc: warning: {topic} is in frame {:?}, the wrenches in {wrench_frame:?}: ftloc takes \
-                                 the IMU's readings as the sensor frame's at the sensor origin (mount it there, or \
-                                 republish them in the sensor frame)",
-                                m.header.frame_id
-                            );
-                        }
-                        track.push(m.header.stamp.to_nanos(), reading);
-                    }
-                    Ok(None) => break,
-                    Err(e) => {
-                        read_error(&e, &mut self.read_errors);
-                        self.malformed += 1;
-                    }
+        let Self {
+            imu,
+            pose,
+            tf,
+            malformed,
+            read_errors,
+            imu_frame_warned,
+            ..
+        } = self;
+        if let (Some((topic, s)), Some(track)) = (imu.as_ref(), join.imu.as_mut()) {
+            drain(s, read_errors, malformed, |m| {
+                let reading = ImuReading {
+                    specific_force_in_sensor: Vector3::from(m.linear_acceleration.to_array()),
+                    angular_velocity_in_sensor: Vector3::from(m.angular_velocity.to_array()),
+                };
+                let finite = reading
+                    .specific_force_in_sensor
+                    .iter()
+                    .chain(reading.angular_velocity_in_sensor.iter())
+                    .all(|v| v.is_finite());
+                if !finite {
+                    return 1;
                 }
-            }
-        }
-        if let (Some((_, s)), Some(PoseSource::Topic(track))) = (&self.pose, join.pose.as_mut()) {
-            loop {
-                match s.take() {
-                    Ok(Some((m, _))) => match isometry(m.pose.position, m.pose.orientation) {
-                        Some(pose) => track.push(m.header.stamp.to_nanos(), pose),
-                        None => self.malformed += 1,
-                    },
-                    Ok(None) => break,
-                    Err(e) => {
-                        read_error(&e, &mut self.read_errors);
-                        self.malformed += 1;
-                    }
+                if !*imu_frame_warned
+                    && !wrench_frame.is_empty()
+                    && frame_name(&m.header.frame_id) != frame_name(wrench_frame)
+                {
+                    *imu_frame_warned = true;
+                    eprintln!(
+                        "ftloc: warning: {topic} is in frame {:?}, the wrenches in {wrench_frame:?}: ftloc takes \
+                         the IMU's readings as the sensor frame's at the sensor origin (mount it there, or \
+                         republish them in the sensor frame)",
+                        m.header.frame_id
+                    );
                 }
-            }
+                track.push(m.header.stamp.to_nanos(), reading);
+                0
+            });
         }
-        if let (Some(subs), Some(PoseSource::Tf(tf))) = (&self.tf, join.pose.as_mut()) {
+        if let (Some((_, s)), Some(PoseSource::Topic(track))) = (pose.as_ref(), join.pose.as_mut()) {
+            drain(s, read_errors, malformed, |m| {
+                match isometry(m.pose.position, m.pose.orientation) {
+                    Some(pose) => {
+                        track.push(m.header.stamp.to_nanos(), pose);
+                        0
+                    }
+                    None => 1,
+                }
+            });
+        }
+        if let (Some(subs), Some(PoseSource::Tf(buffer))) = (tf.as_ref(), join.pose.as_mut()) {
             if !wrench_frame.is_empty() {
-                tf.set_sensor_frame(wrench_frame);
+                buffer.set_sensor_frame(wrench_frame);
             }
             for (s, fixed) in subs.iter().zip([false, true]) {
-                loop {
-                    match s.take() {
-                        Ok(Some((m, _))) => {
-                            for t in m.transforms {
-                                match isometry(t.transform.translation, t.transform.rotation) {
-                                    Some(pose) => tf.push(
-                                        &t.header.frame_id,
-                                        &t.child_frame_id,
-                                        t.header.stamp.to_nanos(),
-                                        pose,
-                                        fixed,
-                                    ),
-                                    None => self.malformed += 1,
-                                }
-                            }
-                        }
-                        Ok(None) => break,
-                        Err(e) => {
-                            read_error(&e, &mut self.read_errors);
-                            self.malformed += 1;
+                drain(s, read_errors, malformed, |m| {
+                    let mut bad = 0;
+                    for t in m.transforms {
+                        match isometry(t.transform.translation, t.transform.rotation) {
+                            Some(pose) => buffer.push(
+                                &t.header.frame_id,
+                                &t.child_frame_id,
+                                t.header.stamp.to_nanos(),
+                                pose,
+                                fixed,
+                            ),
+                            None => bad += 1,
                         }
                     }
-                }
+                    bad
+                });
             }
         }
     }
@@ -542,6 +525,31 @@ impl MotionInputs {
             "without_pose": join.without_pose,
             "uncompensated": uncompensated,
         })
+    }
+}
+
+/// Takes every message waiting on a motion subscription, handing each to
+/// `each`, which returns how many of its values were malformed. A message
+/// that cannot be read counts in `errors` (the first is warned about) and in
+/// `malformed`.
+fn drain<M: serde::de::DeserializeOwned + 'static>(
+    subscription: &Subscription<M>,
+    errors: &mut u64,
+    malformed: &mut u64,
+    mut each: impl FnMut(M) -> u64,
+) {
+    loop {
+        match subscription.take() {
+            Ok(Some((message, _))) => *malformed += each(message),
+            Ok(None) => return,
+            Err(e) => {
+                *errors += 1;
+                *malformed += 1;
+                if *errors == 1 {
+                    eprintln!("ftloc: warning: a motion message could not be read ({e}); counted as malformed");
+                }
+            }
+        }
     }
 }
 

@@ -26,6 +26,10 @@ pub struct TfBuffer {
     sensor: Option<String>,
     tree: Tree,
     dynamic: HashMap<String, LiveTrack<Isometry3<f64>>>,
+    /// The chain's frames (from the sensor and from the world up to their
+    /// common ancestor), found once the tree connects them and kept until a
+    /// transform changes the tree.
+    chain: Option<(Vec<String>, Vec<String>)>,
     /// Transforms received (`/tf` and `/tf_static`).
     pub received: u64,
     /// Transforms dropped: a frame given a second parent, or a `/tf`
@@ -42,6 +46,7 @@ impl TfBuffer {
             sensor: sensor.map(|s| frame_name(s).to_owned()),
             tree: Tree::default(),
             dynamic: HashMap::new(),
+            chain: None,
             received: 0,
             refused: 0,
         }
@@ -51,6 +56,7 @@ impl TfBuffer {
     pub fn set_sensor_frame(&mut self, sensor: &str) {
         if self.sensor.is_none() && !sensor.is_empty() {
             self.sensor = Some(frame_name(sensor).to_owned());
+            self.chain = None;
         }
     }
 
@@ -59,6 +65,14 @@ impl TfBuffer {
     pub fn push(&mut self, parent: &str, child: &str, t_ns: i64, pose: Isometry3<f64>, fixed: bool) {
         self.received += 1;
         let (parent, child) = (frame_name(parent), frame_name(child));
+        if self
+            .tree
+            .parents
+            .get(child)
+            .is_none_or(|p| p.as_deref() != Some(parent))
+        {
+            self.chain = None; // a new frame or edge: the chain may change
+        }
         if (!fixed && self.tree.statics.contains_key(child)) || self.tree.edge(parent, child).is_err() {
             self.refused += 1;
             return;
@@ -72,14 +86,19 @@ impl TfBuffer {
     }
 
     /// `C_from_frame` along `up` (the frames from one end up to `C`).
-    fn up_to_common(&mut self, up: &[String], t_ns: i64) -> Lookup<Isometry3<f64>> {
+    fn up_to_common(
+        tree: &Tree,
+        dynamic: &mut HashMap<String, LiveTrack<Isometry3<f64>>>,
+        up: &[String],
+        t_ns: i64,
+    ) -> Lookup<Isometry3<f64>> {
         let mut acc = Isometry3::identity();
         let mut waiting = false;
         for edge in up.windows(2) {
             let child = &edge[0];
-            let parent_from_child = match self.tree.statics.get(child) {
+            let parent_from_child = match tree.statics.get(child) {
                 Some((_, pose)) => *pose,
-                None => match self.dynamic.get_mut(child).map(|track| track.at(t_ns)) {
+                None => match dynamic.get_mut(child).map(|track| track.at(t_ns)) {
                     Some(Lookup::Value(pose)) => pose,
                     Some(Lookup::Missing) => return Lookup::Missing,
                     Some(Lookup::Wait) | None => {
@@ -95,13 +114,17 @@ impl TfBuffer {
 
     /// `world_from_sensor` at `t_ns` (non-decreasing stamps).
     pub fn at(&mut self, t_ns: i64) -> Lookup<Isometry3<f64>> {
-        let Some(sensor) = self.sensor.clone() else {
+        if self.chain.is_none()
+            && let Some(sensor) = &self.sensor
+        {
+            self.chain = self.tree.chain(&self.world, sensor);
+        }
+        let Some((up_sensor, up_world)) = &self.chain else {
             return Lookup::Wait;
         };
-        let Some((up_sensor, up_world)) = self.tree.chain(&self.world, &sensor) else {
-            return Lookup::Wait;
-        };
-        match (self.up_to_common(&up_sensor, t_ns), self.up_to_common(&up_world, t_ns)) {
+        let c_from_s = Self::up_to_common(&self.tree, &mut self.dynamic, up_sensor, t_ns);
+        let c_from_w = Self::up_to_common(&self.tree, &mut self.dynamic, up_world, t_ns);
+        match (c_from_s, c_from_w) {
             (Lookup::Value(c_from_s), Lookup::Value(c_from_w)) => Lookup::Value(c_from_w.inverse() * c_from_s),
             (Lookup::Missing, _) | (_, Lookup::Missing) => Lookup::Missing,
             _ => Lookup::Wait,
