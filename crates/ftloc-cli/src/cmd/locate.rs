@@ -294,13 +294,22 @@ pub fn locate_with(
             first_secs = sample.time_secs;
         }
         last_secs = sample.time_secs;
-        let pushed = locator
-            .push(&sample)
-            .with_context(|| format!("{}: sample at t = {} s", source.position(), sample.time_secs))?;
+        // A match, not `with_context`, and no `extend`: a result is large,
+        // and moving one through them for every sample costs more than the
+        // parsing of a field.
+        let pushed = match locator.push(&sample) {
+            Ok(pushed) => pushed,
+            Err(e) => {
+                return Err(anyhow::Error::new(e)
+                    .context(format!("{}: sample at t = {} s", source.position(), sample.time_secs)));
+            }
+        };
         if let Some(p) = plot.as_deref_mut() {
             p.after_push(&mut locator, pushed.iter());
         }
-        results.extend(pushed);
+        if let Some(result) = pushed {
+            results.push(result);
+        }
     }
     if samples > 0 {
         let first_late = results.len();

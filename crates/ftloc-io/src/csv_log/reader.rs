@@ -524,7 +524,8 @@ impl<R: Read> CsvLogReader<R> {
                 expected: self.layout.names.len().max(self.layout.needed_fields),
             });
         }
-        if std::str::from_utf8(record.raw()).is_err() {
+        // ASCII is UTF-8, and checked many times faster.
+        if !record.raw().is_ascii() && std::str::from_utf8(record.raw()).is_err() {
             let column = record
                 .fields()
                 .position(|f| std::str::from_utf8(f).is_err())
@@ -1117,8 +1118,7 @@ fn field_f64(bytes: &[u8]) -> Result<Option<f64>, ()> {
     if bytes.is_empty() {
         return Ok(None);
     }
-    let text = std::str::from_utf8(bytes).map_err(|_| ())?;
-    text.parse::<f64>().map(Some).map_err(|_| ())
+    super::decimal::parse_f64(bytes).map(Some).ok_or(())
 }
 
 /// An integer field (the halves of a ROS 2 stamp): `Ok(None)` when empty.

@@ -169,15 +169,34 @@ impl<R: Read> RecordReader<R> {
     /// at the end of the input.
     fn read_line(&mut self, out: &mut Vec<u8>, start_line: u64) -> Result<(bool, bool), RecordError> {
         out.clear();
-        let limit = (MAX_RECORD_BYTES + 1) as u64;
-        let n = (&mut self.input)
-            .take(limit)
-            .read_until(b'\n', out)
-            .map_err(RecordError::Io)?;
+        // As `take(limit).read_until(b'\n', out)`, straight from the buffer.
+        let limit = MAX_RECORD_BYTES + 1;
+        let mut n = 0usize;
+        while n < limit {
+            let buffer = match self.input.fill_buf() {
+                Ok(buffer) => buffer,
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(RecordError::Io(e)),
+            };
+            if buffer.is_empty() {
+                break;
+            }
+            let window = &buffer[..buffer.len().min(limit - n)];
+            let (taken, done) = match memchr::memchr(b'\n', window) {
+                Some(k) => (k + 1, true),
+                None => (window.len(), false),
+            };
+            out.extend_from_slice(&window[..taken]);
+            self.input.consume(taken);
+            n += taken;
+            if done {
+                break;
+            }
+        }
         if n == 0 {
             return Ok((false, false));
         }
-        if out.last() != Some(&b'\n') && n as u64 >= limit {
+        if out.last() != Some(&b'\n') && n >= limit {
             return Err(RecordError::TooLong(start_line));
         }
         self.bytes += n as u64;
@@ -219,18 +238,9 @@ impl<R: Read> RecordReader<R> {
         let delimiter = self.delimiter;
         record.ends.clear();
         record.quoted = false;
-        let has_quote = record.raw.contains(&b'"');
+        let has_quote = memchr::memchr(b'"', &record.raw).is_some();
         if !has_quote {
-            record.ends.extend(
-                record
-                    .raw
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, b)| **b == delimiter)
-                    .map(|(i, _)| i),
-            );
-        }
-        if !has_quote {
+            record.ends.extend(memchr::memchr_iter(delimiter, &record.raw));
             record.ends.push(record.raw.len());
             return Ok(());
         }

@@ -11,7 +11,8 @@ use anyhow::Context as _;
 use ftloc_core::Sample;
 use ftloc_io::bag::{BagOptions, MotionTopic};
 use ftloc_io::csv_log::{
-    AccelUnit, CsvLogReader, CsvOptions, ForceUnit, GyroUnit, HeaderSource, TimeUnit, TorqueUnit, describe_delimiter,
+    AccelUnit, CsvLogReader, CsvOptions, ForceUnit, GyroUnit, HeaderSource, ReadAhead, TimeUnit, TorqueUnit,
+    describe_delimiter,
 };
 
 /// The name standard input goes by in messages.
@@ -194,7 +195,7 @@ pub fn parse_positive(text: &str, flag: &str, what: &str) -> anyhow::Result<f64>
 /// An open log, read sample by sample.
 pub enum Input<'a> {
     /// A CSV wrench log (a file or standard input).
-    Csv(Box<CsvLogReader<Box<dyn Read>>>),
+    Csv(Box<CsvInput>),
     /// A ROS 2 bag.
     Bag(BagInput),
     /// Columns already in memory (the Python module's arrays).
@@ -240,7 +241,7 @@ pub fn open(path: &Path, args: &InputArgs) -> anyhow::Result<Input<'static>> {
         );
     }
     let reader = if is_stdin(path) {
-        let stdin: Box<dyn Read> = Box::new(std::io::stdin());
+        let stdin: Box<dyn Read + Send> = Box::new(std::io::stdin());
         CsvLogReader::from_reader(STDIN_NAME, stdin, &csv)?
     } else {
         let name = path.display().to_string();
@@ -257,10 +258,84 @@ pub fn open(path: &Path, args: &InputArgs) -> anyhow::Result<Input<'static>> {
             kind: e.kind(),
             message: format!("{name}: cannot open: {e}; check the path and that the file is readable"),
         })?;
-        let file: Box<dyn Read> = Box::new(file);
+        let file: Box<dyn Read + Send> = Box::new(file);
         CsvLogReader::from_reader(name, file, &csv)?
     };
-    Ok(Input::Csv(Box::new(reader)))
+    Ok(Input::Csv(Box::new(CsvInput::new(reader))))
+}
+
+/// The reader of a CSV log.
+type CsvReader = CsvLogReader<Box<dyn Read + Send>>;
+
+/// A CSV log being read: on this thread until the first sample is asked
+/// for, then ahead of its user on a thread of its own
+/// ([`ReadAhead`]: parsing overlaps detection and the estimators), and
+/// back here when the stream ends, with its warnings and the description
+/// of what was read.
+pub struct CsvInput {
+    /// The input's name for messages.
+    path: String,
+    /// Whether the log has orientation columns.
+    orientation: bool,
+    /// The motion inputs of its columns.
+    motion: ftloc_io::motion::MotionInputs,
+    state: CsvState,
+}
+
+enum CsvState {
+    /// Not started (or no thread could be started): read here.
+    Here(Box<CsvReader>),
+    /// Read on the reader's thread; the reader is back once it has ended.
+    Ahead(ReadAhead<Box<dyn Read + Send>>),
+    /// Moving from one state to the other.
+    Moving,
+}
+
+impl CsvInput {
+    fn new(reader: CsvReader) -> Self {
+        Self {
+            path: reader.path().to_owned(),
+            orientation: reader.has_orientation(),
+            motion: reader.motion(),
+            state: CsvState::Here(Box::new(reader)),
+        }
+    }
+
+    /// The reader, when it is on this thread (before the first sample and
+    /// after the last).
+    fn reader(&self) -> Option<&CsvReader> {
+        match &self.state {
+            CsvState::Here(r) => Some(r),
+            CsvState::Ahead(a) => a.finish(),
+            CsvState::Moving => None,
+        }
+    }
+
+    /// The line of the last sample returned.
+    fn line(&self) -> u64 {
+        match &self.state {
+            CsvState::Here(r) => r.line(),
+            CsvState::Ahead(a) => a.line(),
+            CsvState::Moving => 0,
+        }
+    }
+
+    fn next(&mut self) -> Option<Result<Sample, ftloc_io::error::LogError>> {
+        if let CsvState::Here(_) = self.state
+            && let CsvState::Here(reader) = std::mem::replace(&mut self.state, CsvState::Moving)
+        {
+            self.state = match ReadAhead::spawn(*reader) {
+                Ok(ahead) => CsvState::Ahead(ahead),
+                // No thread: read on this one.
+                Err((_, reader)) => CsvState::Here(reader),
+            };
+        }
+        match &mut self.state {
+            CsvState::Here(r) => r.next(),
+            CsvState::Ahead(a) => a.next(),
+            CsvState::Moving => None,
+        }
+    }
 }
 
 /// A path for messages: `<stdin>` for `-`.
@@ -319,7 +394,7 @@ impl Input<'_> {
     /// The input's name for messages.
     pub fn name(&self) -> String {
         match self {
-            Self::Csv(r) => r.path().to_owned(),
+            Self::Csv(c) => c.path.clone(),
             Self::Bag(b) => b.path.display().to_string(),
             Self::Arrays(_) => ARRAYS_NAME.to_owned(),
         }
@@ -328,7 +403,7 @@ impl Input<'_> {
     /// Whether the samples carry the sensor orientation.
     pub fn has_orientation(&self) -> bool {
         match self {
-            Self::Csv(r) => r.has_orientation(),
+            Self::Csv(c) => c.orientation,
             Self::Bag(b) => b.samples.has_orientation(),
             Self::Arrays(a) => a.has_orientation(),
         }
@@ -337,7 +412,7 @@ impl Input<'_> {
     /// The motion inputs the samples carry (IMU, pose).
     pub fn motion(&self) -> ftloc_io::motion::MotionInputs {
         match self {
-            Self::Csv(r) => r.motion(),
+            Self::Csv(c) => c.motion,
             Self::Bag(b) => b.samples.motion(),
             Self::Arrays(a) => a.motion(),
         }
@@ -366,7 +441,7 @@ impl Input<'_> {
     /// Where the last sample came from, for messages (`file:line`).
     pub fn position(&self) -> String {
         match self {
-            Self::Csv(r) => format!("{}:{}", r.path(), r.line()),
+            Self::Csv(c) => format!("{}:{}", c.path, c.line()),
             Self::Bag(b) => b.path.display().to_string(),
             Self::Arrays(a) => format!("{ARRAYS_NAME} row {}", a.row()),
         }
@@ -382,29 +457,24 @@ impl Input<'_> {
         }
     }
 
-    /// What the input is, for the provenance of the output.
+    /// What the input is, for the provenance of the output; a CSV log's
+    /// once it is read to its end or before its first sample (the times of
+    /// unstamped messages come from another column, found while reading).
     pub fn description(&self) -> InputDescription {
         let motion = self.motion().name();
         match self {
-            Self::Csv(r) => InputDescription {
-                format: match r.compression() {
-                    Some(c) => format!("csv+{c}"),
-                    None => "csv".to_owned(),
+            Self::Csv(c) => match c.reader() {
+                Some(r) => csv_description(r, motion),
+                None => InputDescription {
+                    format: "csv".to_owned(),
+                    time: "being read".to_owned(),
+                    time_column: None,
+                    time_unit: None,
+                    delimiter: None,
+                    motion,
+                    motion_sources: Vec::new(),
+                    header: None,
                 },
-                time: r.time_description(),
-                time_column: r.time_column(),
-                time_unit: r.time_unit(),
-                delimiter: Some(describe_delimiter(r.delimiter())),
-                motion,
-                motion_sources: motion_columns(r),
-                header: Some(match r.header_source() {
-                    HeaderSource::Line(line) => format!("line {line}"),
-                    HeaderSource::Columns => "--columns".to_owned(),
-                    HeaderSource::Ros2Echo => {
-                        "none: recognised as `ros2 topic echo --csv` (sec,nanosec,frame_id,fx,fy,fz,tx,ty,tz)"
-                            .to_owned()
-                    }
-                }),
             },
             Self::Bag(b) => InputDescription {
                 format: "ros2 bag".to_owned(),
@@ -451,13 +521,37 @@ impl Input<'_> {
         }
     }
 
-    /// The reader's warnings (one line each).
+    /// The reader's warnings (one line each); a CSV log's once it is read
+    /// to its end.
     pub fn warnings(&self) -> Vec<String> {
         match self {
-            Self::Csv(r) => r.warnings().to_vec(),
+            Self::Csv(c) => c.reader().map(|r| r.warnings().to_vec()).unwrap_or_default(),
             Self::Bag(b) => b.samples.warnings(),
             Self::Arrays(_) => Vec::new(),
         }
+    }
+}
+
+/// What a CSV log is, for the provenance of the output.
+fn csv_description(r: &CsvReader, motion: Option<&'static str>) -> InputDescription {
+    InputDescription {
+        format: match r.compression() {
+            Some(c) => format!("csv+{c}"),
+            None => "csv".to_owned(),
+        },
+        time: r.time_description(),
+        time_column: r.time_column(),
+        time_unit: r.time_unit(),
+        delimiter: Some(describe_delimiter(r.delimiter())),
+        motion,
+        motion_sources: motion_columns(r),
+        header: Some(match r.header_source() {
+            HeaderSource::Line(line) => format!("line {line}"),
+            HeaderSource::Columns => "--columns".to_owned(),
+            HeaderSource::Ros2Echo => {
+                "none: recognised as `ros2 topic echo --csv` (sec,nanosec,frame_id,fx,fy,fz,tx,ty,tz)".to_owned()
+            }
+        }),
     }
 }
 
@@ -508,7 +602,7 @@ impl Iterator for Input<'_> {
 
     fn next(&mut self) -> Option<Self::Item> {
         match self {
-            Self::Csv(r) => r.next().map(|s| s.map_err(anyhow::Error::from)),
+            Self::Csv(c) => c.next().map(|s| s.map_err(anyhow::Error::from)),
             Self::Bag(b) => b.samples.next().map(|s| s.map_err(|e| anyhow::anyhow!(one_line(&e)))),
             Self::Arrays(a) => a.next(),
         }

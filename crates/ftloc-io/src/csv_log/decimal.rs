@@ -1,0 +1,252 @@
+//! Decimal numbers of a CSV field, parsed straight from its bytes.
+//!
+//! Almost every number in a wrench log is a short plain decimal
+//! (`-0.045312`, `3599.999`, `1.5e-3`): a sign, at most 19 significant
+//! digits, a point and an exponent. For those [`parse_f64`] takes the
+//! exact fast path of Clinger (1990): with the digits as an integer
+//! `w < 2^53` and a decimal exponent `|q| <= 22`, both `w` and `10^|q|` are
+//! exact doubles, so the one IEEE multiplication or division `w * 10^q`
+//! (`w / 10^-q`) is correctly rounded, hence equal to the result of the
+//! standard library's `f64::from_str` (itself correctly rounded, Eisel and
+//! Lemire 2021). Everything else (more digits, larger exponents, `inf`,
+//! `NaN`, text) goes to `f64::from_str` unchanged, so the accepted syntax
+//! and every value are exactly the standard library's.
+//!
+//! W. D. Clinger, "How to read floating point numbers accurately", PLDI
+//! 1990. The test `the_fast_path_equals_the_standard_library` compares both
+//! on random and hand-picked fields.
+
+/// `10^k` for `k` in `0..=22`: exact doubles.
+const POWERS_OF_TEN: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20,
+    1e21, 1e22,
+];
+
+/// Largest integer below which every integer is an exact double.
+const MAX_EXACT_INTEGER: u64 = 1 << 53;
+
+/// The number `bytes` spells (already trimmed), exactly as
+/// `str::parse::<f64>` gives it; `None` when that refuses it (text, or
+/// bytes that are not UTF-8).
+#[inline]
+pub(crate) fn parse_f64(bytes: &[u8]) -> Option<f64> {
+    match fast_path(bytes) {
+        Some(x) => Some(x),
+        None => std::str::from_utf8(bytes).ok()?.parse::<f64>().ok(),
+    }
+}
+
+/// Clinger's fast path, or `None` when it does not apply (the caller then
+/// asks the standard library).
+#[inline]
+fn fast_path(bytes: &[u8]) -> Option<f64> {
+    let (negative, rest) = match bytes.first()? {
+        b'-' => (true, &bytes[1..]),
+        b'+' => (false, &bytes[1..]),
+        _ => (false, bytes),
+    };
+    let mut mantissa: u64 = 0;
+    let mut digits = 0usize;
+    let mut i = 0usize;
+    while let Some(&b) = rest.get(i) {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+        digits += 1;
+        i += 1;
+    }
+    let mut fraction_digits = 0usize;
+    if rest.get(i) == Some(&b'.') {
+        i += 1;
+        while let Some(&b) = rest.get(i) {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+            digits += 1;
+            fraction_digits += 1;
+            i += 1;
+        }
+    }
+    // 19 digits always fit in a u64 (10^19 - 1 < 2^64); more may have wrapped.
+    if digits == 0 || digits > 19 {
+        return None;
+    }
+    let mut exponent: i64 = -(fraction_digits as i64);
+    if let Some(&b) = rest.get(i)
+        && (b == b'e' || b == b'E')
+    {
+        i += 1;
+        let exponent_negative = match rest.get(i) {
+            Some(b'-') => {
+                i += 1;
+                true
+            }
+            Some(b'+') => {
+                i += 1;
+                false
+            }
+            _ => false,
+        };
+        let start = i;
+        let mut value: i64 = 0;
+        while let Some(&b) = rest.get(i) {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 || i - start >= 4 {
+                break;
+            }
+            value = value * 10 + i64::from(d);
+            i += 1;
+        }
+        if i == start {
+            return None;
+        }
+        exponent += if exponent_negative { -value } else { value };
+    }
+    if i != rest.len() || mantissa > MAX_EXACT_INTEGER {
+        return None;
+    }
+    let magnitude = if exponent >= 0 {
+        mantissa as f64 * *POWERS_OF_TEN.get(exponent as usize)?
+    } else {
+        mantissa as f64 / *POWERS_OF_TEN.get(exponent.unsigned_abs() as usize)?
+    };
+    Some(if negative { -magnitude } else { magnitude })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn same(text: &str) {
+        let std = text.parse::<f64>().ok();
+        let ours = parse_f64(text.as_bytes());
+        match (std, ours) {
+            (Some(a), Some(b)) => assert!(
+                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                "{text:?}: std {a:e}, ours {b:e}"
+            ),
+            (None, None) => {}
+            _ => panic!("{text:?}: std {std:?}, ours {ours:?}"),
+        }
+    }
+
+    #[test]
+    fn the_fast_path_equals_the_standard_library() {
+        for text in [
+            "0",
+            "-0",
+            "+0",
+            "0.0",
+            "-0.000",
+            "1",
+            "-1",
+            "1.",
+            ".5",
+            "-.5",
+            "+.5",
+            ".",
+            "-",
+            "+",
+            "",
+            "1e5",
+            "1E5",
+            "1e+05",
+            "1e-05",
+            "1.e5",
+            ".e5",
+            "1e",
+            "1e+",
+            "1e-",
+            "e5",
+            "1.5e-3",
+            "0.1",
+            "0.2",
+            "0.3",
+            "3599.999",
+            "-0.045312",
+            "9007199254740992",
+            "9007199254740993",
+            "9007199254740993.0",
+            "1e22",
+            "1e23",
+            "1e-22",
+            "1e-23",
+            "123456789012345678",
+            "1234567890123456789",
+            "12345678901234567890",
+            "0.00000000000000000001",
+            "1e00000000000000000005",
+            "1e99999",
+            "1e-99999",
+            "inf",
+            "-inf",
+            "Infinity",
+            "NaN",
+            "nan",
+            "1,5",
+            "1 5",
+            "--1",
+            "+-1",
+            "0x10",
+            "1_000",
+            "١",
+            "1.5.5",
+            "1e5.5",
+            "4.9406564584124654e-324",
+            "1.7976931348623157e308",
+            "2.2250738585072011e-308",
+            "0.000001",
+            "123.456789e2",
+            "123.456789e-2",
+        ] {
+            same(text);
+        }
+    }
+
+    #[test]
+    fn a_logs_numbers_take_the_fast_path() {
+        for text in ["-0.045312", "3599.999", "1.5e-3", "0", "-12.5E+2", "123456.123456789"] {
+            assert_eq!(fast_path(text.as_bytes()), text.parse::<f64>().ok(), "{text}");
+        }
+        for text in ["1e23", "9007199254740993", "12345678901234567890", "inf", "1e", "1.5x"] {
+            assert_eq!(fast_path(text.as_bytes()), None, "{text}");
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn random_decimals_equal_the_standard_library(
+            negative in any::<bool>(),
+            int in 0u64..10_000_000_000,
+            frac in 0u64..10_000_000_000,
+            frac_width in 0usize..12,
+            exponent in proptest::option::of(-40i32..40),
+        ) {
+            let sign = if negative { "-" } else { "" };
+            let frac_text = format!("{frac:0>frac_width$}");
+            let text = match exponent {
+                Some(e) => format!("{sign}{int}.{frac_text}e{e}"),
+                None => format!("{sign}{int}.{frac_text}"),
+            };
+            same(&text);
+        }
+
+        #[test]
+        fn any_double_printed_reads_back_as_the_standard_library_reads_it(bits in any::<u64>(), precision in 0usize..20) {
+            let x = f64::from_bits(bits);
+            same(&format!("{x}"));
+            same(&format!("{x:e}"));
+            same(&format!("{x:.precision$}"));
+        }
+
+        #[test]
+        fn arbitrary_ascii_is_refused_or_read_as_the_standard_library_does(text in "[-+0-9.eE ]{0,12}") {
+            same(&text);
+        }
+    }
+}
