@@ -1,6 +1,7 @@
 //! CSV wrench log reading throughput (MB/s and samples/s) on a generated
 //! one-hour 1 kHz log (3.6 M rows, about 240 MB, written to a temporary
-//! file once). Goal: at least 100 MB/s.
+//! file once). Goal: at least 100 MB/s. `_read_ahead`: the same samples
+//! parsed on the reader's own thread ([`ReadAhead`]) and taken on this one.
 //!
 //! `cargo bench -p ftloc-io --bench csv`; set `FTLOC_BENCH_CSV_SECS` to
 //! another log length (s) for a quicker run.
@@ -11,6 +12,7 @@ use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use ftloc_io::csv_log::{CsvLogReader, CsvOptions};
+use ftloc_io::read_ahead::ReadAhead;
 
 /// Writes a `secs`-long 1 kHz log in the sim's style (6 significant
 /// decimals, noise-like digits); returns (bytes, rows).
@@ -60,6 +62,21 @@ fn read_all(path: &Path) -> u64 {
     n
 }
 
+/// The same through [`ReadAhead`]: parsed on the reader's thread, taken
+/// on this one.
+fn read_ahead_all(path: &Path) -> u64 {
+    let reader = CsvLogReader::open(path, &CsvOptions::default()).unwrap();
+    let ahead = ReadAhead::spawn(reader, CsvLogReader::line)
+        .map_err(|(e, _)| e)
+        .unwrap();
+    let mut n = 0u64;
+    for s in ahead {
+        black_box(s.unwrap());
+        n += 1;
+    }
+    n
+}
+
 fn bench(c: &mut Criterion) {
     let secs: u64 = std::env::var("FTLOC_BENCH_CSV_SECS")
         .ok()
@@ -79,6 +96,9 @@ fn bench(c: &mut Criterion) {
         group.throughput(Throughput::Elements(rows));
         group.bench_function(format!("{name}_{secs}s_samples"), |b| {
             b.iter(|| assert_eq!(read_all(&path), rows))
+        });
+        group.bench_function(format!("{name}_{secs}s_read_ahead"), |b| {
+            b.iter(|| assert_eq!(read_ahead_all(&path), rows))
         });
     }
     group.finish();

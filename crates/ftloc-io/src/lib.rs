@@ -9,3 +9,4 @@ pub mod error;
 pub mod motion;
 pub mod netft;
 pub mod payload_json;
+pub mod read_ahead;

@@ -282,8 +282,11 @@ pub fn locate_with(
     }
     let rotating = config.payload.is_some_and(|p| p.inertia_kgm2.is_none()) && (motion.imu || motion.pose);
     let mut locator = ContactLocator::new(config).context("invalid settings")?;
-    if let Some(p) = plot.as_deref_mut() {
-        p.attach(&mut locator);
+    match plot.as_deref_mut() {
+        Some(p) => p.attach(&mut locator),
+        // Detection goes on while the events are fitted; when no thread can
+        // be started, the fits stay on this one.
+        None => locator.fit_in_background().unwrap_or(()),
     }
     let mut results: Vec<ContactResult> = Vec::new();
     let (mut samples, mut first_secs, mut last_secs) = (0u64, f64::NAN, f64::NAN);
@@ -300,8 +303,11 @@ pub fn locate_with(
         let pushed = match locator.push(&sample) {
             Ok(pushed) => pushed,
             Err(e) => {
-                return Err(anyhow::Error::new(e)
-                    .context(format!("{}: sample at t = {} s", source.position(), sample.time_secs)));
+                return Err(anyhow::Error::new(e).context(format!(
+                    "{}: sample at t = {} s",
+                    source.position(),
+                    sample.time_secs
+                )));
             }
         };
         if let Some(p) = plot.as_deref_mut() {

@@ -89,6 +89,7 @@
 
 mod config;
 mod fit;
+mod fit_thread;
 mod flags;
 
 use std::collections::VecDeque;
@@ -102,10 +103,8 @@ pub use flags::pitch_std;
 
 pub use crate::contact::{ContactFlag, ContactFlags, ContactResult};
 use crate::error::Result;
-use crate::events::split::find_parts;
 use crate::events::{BaselineModel, EndKind, EventId, Notice, Segmenter};
 use crate::lsq;
-use crate::moments::WrenchMoments;
 use crate::motion::{Compensator, MotionSource};
 use crate::noise::NoiseModel;
 use crate::noise_estimate::{estimate_noise_from_differences, find_quiet_window};
@@ -114,7 +113,7 @@ use crate::preprocess::LowPass;
 use crate::robust;
 use crate::sample::{Refusal, Sample, SampleCheck, TimedWrench};
 use crate::wrench::Wrench;
-use flags::EventFacts;
+use fit_thread::{CloseJob, FitThread};
 
 /// Most samples buffered during start-up (caps `noise_window_secs` at high
 /// rates).
@@ -122,7 +121,7 @@ const MAX_PREFIX_SAMPLES: usize = 1 << 16;
 
 /// The samples of one open event.
 #[derive(Debug, Clone)]
-struct EventBuffer {
+pub(crate) struct EventBuffer {
     id: EventId,
     t_start: f64,
     t_end: f64,
@@ -198,7 +197,7 @@ pub enum Tapped {
 
 /// Streaming contact localiser: push samples in time order; results come
 /// out when events close (module docs).
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct ContactLocator {
     config: LocateConfig,
     noise: Option<NoiseModel>,
@@ -216,6 +215,8 @@ pub struct ContactLocator {
     rate_hz: Option<f64>,
     /// The tap's queue, `None` when off.
     tap: Option<Vec<Tapped>>,
+    /// The fits of closed events, when they run on a thread of their own.
+    fits: Option<FitThread>,
 }
 
 impl ContactLocator {
@@ -247,7 +248,39 @@ impl ContactLocator {
             last_was_saturated: false,
             rate_hz: None,
             tap: None,
+            fits: None,
         })
+    }
+
+    /// From now on fits closed events on a thread of their own instead of
+    /// the caller's. Detection then goes on while an event is located, and
+    /// a result comes out of a later [`Self::push`] than the one that
+    /// closed its event: in the same order, with the same numbers;
+    /// [`Self::finish`] waits for them all. For a whole log read as fast as
+    /// it can be (`ftloc locate`); a live stream that wants each result at
+    /// once does not call it. An estimator error comes out of the `push` or
+    /// `finish` that collects it.
+    ///
+    /// # Errors
+    /// When the operating system cannot start a thread (the fits then stay
+    /// on the caller's thread).
+    pub fn fit_in_background(&mut self) -> std::io::Result<()> {
+        if self.fits.is_none() {
+            self.fits = Some(FitThread::spawn(self.config)?);
+        }
+        Ok(())
+    }
+
+    /// Moves the finished background fits into the queue of results
+    /// (`wait`: all of them, blocking until they are done).
+    fn collect_fits(&mut self, wait: bool) -> Result<()> {
+        let Some(fits) = &mut self.fits else {
+            return Ok(());
+        };
+        while let Some(results) = fits.next_done(wait) {
+            self.ready.extend(results?);
+        }
+        Ok(())
     }
 
     /// Turns the tap on or off (module docs, "Watching the samples"):
@@ -277,7 +310,11 @@ impl ContactLocator {
         };
         let ring = seg.recent(usize::MAX).next().map_or(f64::INFINITY, |s| s.time_secs);
         let open = self.events.iter().map(|e| e.t_start).fold(ring, f64::min);
-        Some(self.ready.iter().map(|r| r.t_start).fold(open, f64::min))
+        let fitting = self
+            .fits
+            .as_ref()
+            .map_or(open, |f| f.earliest_secs().fold(open, f64::min));
+        Some(self.ready.iter().map(|r| r.t_start).fold(fitting, f64::min))
     }
 
     /// The settings.
@@ -359,6 +396,7 @@ impl ContactLocator {
             }
             None => self.compensated(sample)?,
         }
+        self.collect_fits(false)?;
         Ok(self.ready.pop_front())
     }
 
@@ -410,6 +448,7 @@ impl ContactLocator {
                 }
             }
         }
+        self.collect_fits(true)?;
         let (non_finite, not_later) = self.skipped();
         if non_finite > 0 {
             self.warnings
@@ -609,7 +648,7 @@ impl ContactLocator {
     }
 
     /// Fits a closed event (split where its point changes) and queues the
-    /// results.
+    /// results, or sends it to the fit thread.
     fn close(
         &mut self,
         buffer: EventBuffer,
@@ -628,87 +667,29 @@ impl ContactLocator {
             ));
             return Ok(());
         }
-        let differences = self.config.use_differences && baseline.is_some();
-        let times: Vec<f64> = buffer.samples.iter().map(|s| s.time_secs).collect();
-        let wrenches: Vec<Wrench> = buffer
-            .samples
-            .iter()
-            .map(|s| {
-                if differences {
-                    s.wrench - baseline.at(s.time_secs)
-                } else {
-                    s.wrench
-                }
-            })
-            .collect();
-        let parts = find_parts(&wrenches, &times, &noise, &self.config.split);
         let saturated = self.saturated_between(buffer.t_start, buffer.t_end);
-        let count = parts.len();
-        for (k, part) in parts.into_iter().enumerate() {
-            let (lo, hi) = (part.start, part.end);
-            let fit = fit::fit(
-                &wrenches[lo..hi],
-                &times[lo..hi],
-                self.config.method,
-                &noise,
-                (differences && self.config.baseline_uncertainty).then_some(&baseline),
-            )?;
-            let facts = EventFacts {
-                saturated,
-                decimated: buffer.decimated,
-                open_at_start: (open_at_start || buffer.open_at_start) && k == 0,
-                open_at_end: kind == EndKind::OpenAtEnd && k + 1 == count,
-                baseline_shift: kind == EndKind::Shifted && k + 1 == count,
-                split: count > 1,
-                samples: hi - lo,
-            };
-            let moments = WrenchMoments::from_wrenches(&wrenches[lo..hi]);
-            let (flags, pitch_std_m) = flags::flag(
-                &fit,
-                &moments,
-                &noise,
-                &facts,
-                &self.config.flags,
-                self.config.few_samples,
-            );
-            let peak_force_n = wrenches[lo..hi].iter().map(|w| w.force.norm()).fold(0.0, f64::max);
-            let t_start = if k == 0 { buffer.t_start } else { times[lo] };
-            let t_end = if k + 1 == count { buffer.t_end } else { times[hi - 1] };
-            let event_samples = if count == 1 {
-                buffer.counter
-            } else {
-                (hi - lo) * buffer.stride.max(1)
-            };
-            // The spikes within the part's own span.
-            let spikes = buffer
-                .spike_times
-                .iter()
-                .filter(|t| **t >= t_start && **t <= t_end)
-                .count() as u64;
-            self.ready.push_back(ContactResult {
-                t_start,
-                t_end,
-                estimate: fit.estimate,
-                peak_force_n,
-                flags,
-                baseline,
-                event_samples,
-                spikes,
-                outlier_fraction: fit.outlier_fraction,
-                pitch_std_m,
-                mean_wrench: crate::contact::MeanWrench::of(
-                    &wrenches[lo..hi],
-                    &times[lo..hi],
-                    &noise,
-                    (differences && self.config.baseline_uncertainty).then_some(&baseline),
-                ),
-            });
-        }
         // Saturation intervals before every open event can go.
         let oldest_open = self.events.iter().map(|e| e.t_start).fold(buffer.t_end, f64::min);
         while self.saturated.front().is_some_and(|(_, b)| *b < oldest_open) {
             self.saturated.pop_front();
         }
+        let job = CloseJob {
+            buffer,
+            baseline,
+            kind,
+            open_at_start,
+            noise,
+            saturated,
+        };
+        let job = match &mut self.fits {
+            Some(fits) => match fits.send(job) {
+                Ok(()) => return Ok(()),
+                // The thread is gone: fit here.
+                Err(job) => job,
+            },
+            None => job,
+        };
+        self.ready.extend(job.run(&self.config)?);
         Ok(())
     }
 
@@ -892,6 +873,51 @@ mod tests {
             off.push(s).unwrap();
         }
         assert_eq!(off.take_tapped().count(), 0);
+    }
+
+    /// Every result of `samples`, with the fits in the background or not.
+    fn all_results(samples: &[Sample], config: LocateConfig, background: bool) -> Vec<ContactResult> {
+        let mut loc = ContactLocator::new(config).unwrap();
+        if background {
+            loc.fit_in_background().unwrap();
+        }
+        let mut results = Vec::new();
+        for s in samples {
+            let before = loc.earliest_pending_secs().unwrap_or(f64::NEG_INFINITY);
+            if let Some(r) = loc.push(s).unwrap() {
+                // In flight or not, the pending bound holds.
+                assert!(r.t_start >= before, "{} < {before}", r.t_start);
+                results.push(r);
+            }
+        }
+        results.extend(loc.finish().unwrap());
+        results.extend(std::iter::from_fn(|| loc.pop_ready()));
+        results
+    }
+
+    #[test]
+    fn fits_in_the_background_give_the_same_results_in_the_same_order() {
+        // Four presses, 3 s apart.
+        let one = press_log();
+        let samples: Vec<Sample> = (0..4)
+            .flat_map(|k| {
+                one.iter().map(move |s| {
+                    let mut s = *s;
+                    s.time_secs += 3.0 * k as f64;
+                    s
+                })
+            })
+            .collect();
+        for method in [Method::Lsq, Method::Robust, Method::Paper] {
+            let config = LocateConfig {
+                method,
+                ..LocateConfig::default()
+            };
+            let here = all_results(&samples, config, false);
+            let there = all_results(&samples, config, true);
+            assert_eq!(here.len(), 4, "{method:?}: {here:?}");
+            assert_eq!(here, there, "{method:?}");
+        }
     }
 
     #[test]

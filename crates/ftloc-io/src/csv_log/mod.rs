@@ -64,14 +64,12 @@
 pub mod columns;
 mod decimal;
 mod decompress;
-pub mod read_ahead;
 mod reader;
 mod record;
 mod units;
 
 pub use columns::{ColumnLayout, ImuColumns, TimeSource};
 pub use decompress::Compression;
-pub use read_ahead::ReadAhead;
 pub use reader::{
     CsvLogReader, HeaderSource, MAX_ANGULAR_VELOCITY_RAD_PER_S, MAX_FORCE_N, MAX_PLAUSIBLE_INTERVAL_SECS,
     MAX_PLAUSIBLE_SPECIFIC_FORCE_M_PER_S2, MAX_POSITION_M, MAX_SKIPPED_FRACTION, MAX_SPECIFIC_FORCE_M_PER_S2,

@@ -11,9 +11,9 @@ use anyhow::Context as _;
 use ftloc_core::Sample;
 use ftloc_io::bag::{BagOptions, MotionTopic};
 use ftloc_io::csv_log::{
-    AccelUnit, CsvLogReader, CsvOptions, ForceUnit, GyroUnit, HeaderSource, ReadAhead, TimeUnit, TorqueUnit,
-    describe_delimiter,
+    AccelUnit, CsvLogReader, CsvOptions, ForceUnit, GyroUnit, HeaderSource, TimeUnit, TorqueUnit, describe_delimiter,
 };
+use ftloc_io::read_ahead::ReadAhead;
 
 /// The name standard input goes by in messages.
 pub const STDIN_NAME: &str = "<stdin>";
@@ -205,7 +205,11 @@ pub enum Input<'a> {
 /// A ROS 2 bag being read (see [`open`]).
 pub struct BagInput {
     path: PathBuf,
-    samples: Box<ftloc_io::bag::BagSamples>,
+    samples: Staged<ftloc_io::bag::BagSamples, ftloc_io::bag::BagError>,
+    /// Whether the samples carry the orientation.
+    orientation: bool,
+    /// The motion inputs read.
+    motion: ftloc_io::motion::MotionInputs,
     use_record_time: bool,
 }
 
@@ -267,11 +271,75 @@ pub fn open(path: &Path, args: &InputArgs) -> anyhow::Result<Input<'static>> {
 /// The reader of a CSV log.
 type CsvReader = CsvLogReader<Box<dyn Read + Send>>;
 
-/// A CSV log being read: on this thread until the first sample is asked
-/// for, then ahead of its user on a thread of its own
-/// ([`ReadAhead`]: parsing overlaps detection and the estimators), and
-/// back here when the stream ends, with its warnings and the description
-/// of what was read.
+/// A reader of samples: on this thread until the first sample is asked
+/// for, then ahead of its user on a thread of its own ([`ReadAhead`]:
+/// reading overlaps detection and the estimators), and back here when the
+/// stream ends, with its warnings and the description of what was read.
+pub struct Staged<I, E> {
+    stage: Stage<I, E>,
+    /// Where the reader's last sample came from (a CSV log's line).
+    position: fn(&I) -> u64,
+}
+
+enum Stage<I, E> {
+    /// Not started (or no thread could be started): read here.
+    Here(Box<I>),
+    /// Read on the reader's thread; the reader is back once it has ended.
+    Ahead(ReadAhead<I, E>),
+    /// Moving from one stage to the other.
+    Moving,
+}
+
+impl<I, E> Staged<I, E>
+where
+    I: Iterator<Item = Result<Sample, E>> + Send + 'static,
+    E: Send + 'static,
+{
+    fn new(reader: I, position: fn(&I) -> u64) -> Self {
+        Self {
+            stage: Stage::Here(Box::new(reader)),
+            position,
+        }
+    }
+
+    /// The reader, when it is on this thread (before the first sample and
+    /// after the last).
+    fn reader(&self) -> Option<&I> {
+        match &self.stage {
+            Stage::Here(r) => Some(r),
+            Stage::Ahead(a) => a.finish(),
+            Stage::Moving => None,
+        }
+    }
+
+    /// The position of the last sample returned.
+    fn position(&self) -> u64 {
+        match &self.stage {
+            Stage::Here(r) => (self.position)(r),
+            Stage::Ahead(a) => a.position(),
+            Stage::Moving => 0,
+        }
+    }
+
+    fn next(&mut self) -> Option<Result<Sample, E>> {
+        if let Stage::Here(_) = self.stage
+            && let Stage::Here(reader) = std::mem::replace(&mut self.stage, Stage::Moving)
+        {
+            self.stage = match ReadAhead::spawn(*reader, self.position) {
+                Ok(ahead) => Stage::Ahead(ahead),
+                // No thread: read on this one.
+                Err((_, reader)) => Stage::Here(reader),
+            };
+        }
+        match &mut self.stage {
+            Stage::Here(r) => r.next(),
+            Stage::Ahead(a) => a.next(),
+            Stage::Moving => None,
+        }
+    }
+}
+
+/// A CSV log being read ([`Staged`]).
 pub struct CsvInput {
     /// The input's name for messages.
     path: String,
@@ -279,16 +347,7 @@ pub struct CsvInput {
     orientation: bool,
     /// The motion inputs of its columns.
     motion: ftloc_io::motion::MotionInputs,
-    state: CsvState,
-}
-
-enum CsvState {
-    /// Not started (or no thread could be started): read here.
-    Here(Box<CsvReader>),
-    /// Read on the reader's thread; the reader is back once it has ended.
-    Ahead(ReadAhead<Box<dyn Read + Send>>),
-    /// Moving from one state to the other.
-    Moving,
+    reader: Staged<CsvReader, ftloc_io::error::LogError>,
 }
 
 impl CsvInput {
@@ -297,43 +356,7 @@ impl CsvInput {
             path: reader.path().to_owned(),
             orientation: reader.has_orientation(),
             motion: reader.motion(),
-            state: CsvState::Here(Box::new(reader)),
-        }
-    }
-
-    /// The reader, when it is on this thread (before the first sample and
-    /// after the last).
-    fn reader(&self) -> Option<&CsvReader> {
-        match &self.state {
-            CsvState::Here(r) => Some(r),
-            CsvState::Ahead(a) => a.finish(),
-            CsvState::Moving => None,
-        }
-    }
-
-    /// The line of the last sample returned.
-    fn line(&self) -> u64 {
-        match &self.state {
-            CsvState::Here(r) => r.line(),
-            CsvState::Ahead(a) => a.line(),
-            CsvState::Moving => 0,
-        }
-    }
-
-    fn next(&mut self) -> Option<Result<Sample, ftloc_io::error::LogError>> {
-        if let CsvState::Here(_) = self.state
-            && let CsvState::Here(reader) = std::mem::replace(&mut self.state, CsvState::Moving)
-        {
-            self.state = match ReadAhead::spawn(*reader) {
-                Ok(ahead) => CsvState::Ahead(ahead),
-                // No thread: read on this one.
-                Err((_, reader)) => CsvState::Here(reader),
-            };
-        }
-        match &mut self.state {
-            CsvState::Here(r) => r.next(),
-            CsvState::Ahead(a) => a.next(),
-            CsvState::Moving => None,
+            reader: Staged::new(reader, CsvLogReader::line),
         }
     }
 }
@@ -369,7 +392,9 @@ fn open_bag(path: &Path, args: &InputArgs) -> anyhow::Result<BagInput> {
     })?;
     Ok(BagInput {
         path: path.to_path_buf(),
-        samples: Box::new(samples),
+        orientation: samples.has_orientation(),
+        motion: samples.motion(),
+        samples: Staged::new(samples, |_| 0),
         use_record_time: args.use_record_time,
     })
 }
@@ -404,7 +429,7 @@ impl Input<'_> {
     pub fn has_orientation(&self) -> bool {
         match self {
             Self::Csv(c) => c.orientation,
-            Self::Bag(b) => b.samples.has_orientation(),
+            Self::Bag(b) => b.orientation,
             Self::Arrays(a) => a.has_orientation(),
         }
     }
@@ -413,7 +438,7 @@ impl Input<'_> {
     pub fn motion(&self) -> ftloc_io::motion::MotionInputs {
         match self {
             Self::Csv(c) => c.motion,
-            Self::Bag(b) => b.samples.motion(),
+            Self::Bag(b) => b.motion,
             Self::Arrays(a) => a.motion(),
         }
     }
@@ -441,7 +466,7 @@ impl Input<'_> {
     /// Where the last sample came from, for messages (`file:line`).
     pub fn position(&self) -> String {
         match self {
-            Self::Csv(c) => format!("{}:{}", c.path, c.line()),
+            Self::Csv(c) => format!("{}:{}", c.path, c.reader.position()),
             Self::Bag(b) => b.path.display().to_string(),
             Self::Arrays(a) => format!("{ARRAYS_NAME} row {}", a.row()),
         }
@@ -453,7 +478,7 @@ impl Input<'_> {
     pub fn frame_id(&self) -> Option<String> {
         match self {
             Self::Csv(_) | Self::Arrays(_) => None,
-            Self::Bag(b) => b.samples.frame_id().map(str::to_owned),
+            Self::Bag(b) => b.samples.reader().and_then(|r| r.frame_id()).map(str::to_owned),
         }
     }
 
@@ -463,7 +488,7 @@ impl Input<'_> {
     pub fn description(&self) -> InputDescription {
         let motion = self.motion().name();
         match self {
-            Self::Csv(c) => match c.reader() {
+            Self::Csv(c) => match c.reader.reader() {
                 Some(r) => csv_description(r, motion),
                 None => InputDescription {
                     format: "csv".to_owned(),
@@ -490,10 +515,11 @@ impl Input<'_> {
                 motion,
                 motion_sources: {
                     let mut sources = Vec::new();
-                    if let Some(topic) = b.samples.imu_topic() {
+                    let reader = b.samples.reader();
+                    if let Some(topic) = reader.and_then(|r| r.imu_topic()) {
                         sources.push(format!("IMU: topic {topic}"));
                     }
-                    if let Some(pose) = b.samples.pose_source() {
+                    if let Some(pose) = reader.and_then(|r| r.pose_source()) {
                         sources.push(format!("pose: {pose}"));
                     }
                     sources
@@ -525,8 +551,8 @@ impl Input<'_> {
     /// to its end.
     pub fn warnings(&self) -> Vec<String> {
         match self {
-            Self::Csv(c) => c.reader().map(|r| r.warnings().to_vec()).unwrap_or_default(),
-            Self::Bag(b) => b.samples.warnings(),
+            Self::Csv(c) => c.reader.reader().map(|r| r.warnings().to_vec()).unwrap_or_default(),
+            Self::Bag(b) => b.samples.reader().map(|r| r.warnings()).unwrap_or_default(),
             Self::Arrays(_) => Vec::new(),
         }
     }
@@ -602,7 +628,7 @@ impl Iterator for Input<'_> {
 
     fn next(&mut self) -> Option<Self::Item> {
         match self {
-            Self::Csv(c) => c.next().map(|s| s.map_err(anyhow::Error::from)),
+            Self::Csv(c) => c.reader.next().map(|s| s.map_err(anyhow::Error::from)),
             Self::Bag(b) => b.samples.next().map(|s| s.map_err(|e| anyhow::anyhow!(one_line(&e)))),
             Self::Arrays(a) => a.next(),
         }

@@ -1,79 +1,86 @@
-//! A [`CsvLogReader`] on a thread of its own, parsing ahead of its user.
+//! A reader of samples on a thread of its own, reading ahead of its user.
 //!
-//! Reading a log (splitting lines, parsing numbers, checking units and
-//! times) and locating its contacts (event detection, the estimators) are
-//! two sequential jobs of about the same cost; on two cores they overlap:
-//! the reader thread parses the next samples while the caller's thread
-//! works on the previous ones. The samples come back in order, in batches
-//! through a bounded channel ([`BATCHES_IN_FLIGHT`] batches of
-//! [`BATCH_SAMPLES`]: memory stays flat whatever the log's length), each
-//! with the line it was read from; errors come at their place in the
-//! stream, exactly as the reader itself gives them. When the stream ends
-//! the reader comes back ([`ReadAhead::finish`]) with its warnings and
-//! counts. Dropping a `ReadAhead` early stops the thread at its next
-//! batch.
+//! Reading a log (a CSV log: splitting lines, parsing numbers, checking
+//! units and times; a bag: decompressing, decoding, joining topics) and
+//! locating its contacts (event detection, the estimators) are sequential
+//! jobs of about the same cost; on two cores they overlap: the reader
+//! thread reads the next samples while the caller's thread works on the
+//! previous ones. The samples come back in order, in batches through a
+//! bounded channel ([`BATCHES_IN_FLIGHT`] batches of [`BATCH_SAMPLES`]:
+//! memory stays flat whatever the log's length), each with its position
+//! (a CSV log's line); an error comes at its place in the stream, exactly
+//! as the reader itself gives it. When the stream ends the reader comes
+//! back ([`ReadAhead::finish`]) with its warnings and counts. Dropping a
+//! `ReadAhead` early stops the thread at its next batch.
 
-use std::io::Read;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
 
 use ftloc_core::Sample;
 
-use super::CsvLogReader;
-use crate::error::LogError;
-
 /// Samples per batch sent from the reader thread.
 pub const BATCH_SAMPLES: usize = 2048;
-/// Batches parsed ahead of the caller at most.
+/// Batches read ahead of the caller at most.
 pub const BATCHES_IN_FLIGHT: usize = 4;
 
-/// A sample and the line it was read from.
+/// A sample and its position.
 type Item = (Sample, u64);
 
 /// What the reader thread sends.
-enum Message<R: Read> {
+enum Message<I, E> {
     /// The next samples, in order.
     Batch(Vec<Item>),
-    /// The reader's error, after the samples before it (the last item of
-    /// the stream: the reader yields at most one), with its line.
-    Error(Box<LogError>, u64),
+    /// The reader's error, after the samples before it, with its position.
+    Error(Box<E>, u64),
     /// The end of the stream: the reader, with its warnings and counts.
-    Done(Box<CsvLogReader<R>>),
+    Done(Box<I>),
 }
 
-/// A [`CsvLogReader`] running on its own thread; iterate it as the reader.
-pub struct ReadAhead<R: Read + Send + 'static> {
-    receiver: Receiver<Message<R>>,
+/// What [`ReadAhead::spawn`] gives back when no thread can be started: the
+/// error and the reader, to be read on the caller's thread.
+pub type NotSpawned<I> = (std::io::Error, Box<I>);
+
+/// A reader of samples (an iterator of `Result<Sample, E>`, such as a
+/// [`crate::csv_log::CsvLogReader`] or a bag's samples) running on its own
+/// thread; iterate it as the reader.
+pub struct ReadAhead<I, E> {
+    receiver: Receiver<Message<I, E>>,
     batch: std::vec::IntoIter<Item>,
-    /// The line of the last item returned.
-    line: u64,
-    reader: Option<Box<CsvLogReader<R>>>,
+    /// The position of the last item returned.
+    position: u64,
+    reader: Option<Box<I>>,
     thread: Option<JoinHandle<()>>,
 }
 
-impl<R: Read + Send + 'static> std::fmt::Debug for ReadAhead<R> {
+impl<I, E> std::fmt::Debug for ReadAhead<I, E> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ReadAhead")
-            .field("line", &self.line)
+            .field("position", &self.position)
             .field("finished", &self.reader.is_some())
             .finish_non_exhaustive()
     }
 }
 
-impl<R: Read + Send + 'static> ReadAhead<R> {
-    /// Moves `reader` to a new thread that reads ahead.
+impl<I, E> ReadAhead<I, E>
+where
+    I: Iterator<Item = Result<Sample, E>> + Send + 'static,
+    E: Send + 'static,
+{
+    /// Moves `reader` to a new thread that reads ahead; `position` says
+    /// where the reader's last item came from (a CSV log's line; a
+    /// constant when there is nothing to say).
     ///
     /// # Errors
     /// When the operating system cannot start a thread; the reader is
     /// given back with the error so that it can be read on this thread.
-    pub fn spawn(reader: CsvLogReader<R>) -> Result<Self, (std::io::Error, Box<CsvLogReader<R>>)> {
+    pub fn spawn(reader: I, position: fn(&I) -> u64) -> Result<Self, NotSpawned<I>> {
         let (sender, receiver) = sync_channel(BATCHES_IN_FLIGHT);
         // The reader goes to the thread through a one-place channel so that
         // it can be given back when the thread does not start.
-        let (handoff, inbox) = sync_channel::<Box<CsvLogReader<R>>>(1);
-        let thread = std::thread::Builder::new().name("ftloc-csv".into()).spawn(move || {
+        let (handoff, inbox) = sync_channel::<Box<I>>(1);
+        let thread = std::thread::Builder::new().name("ftloc-reader".into()).spawn(move || {
             if let Ok(reader) = inbox.recv() {
-                read(reader, &sender);
+                read(reader, position, &sender);
             }
         });
         let reader = Box::new(reader);
@@ -81,12 +88,12 @@ impl<R: Read + Send + 'static> ReadAhead<R> {
             Ok(thread) => {
                 // The thread is alive and waits on `inbox`.
                 if let Err(std::sync::mpsc::SendError(reader)) = handoff.send(reader) {
-                    return Err((std::io::Error::other("the CSV reader thread ended at once"), reader));
+                    return Err((std::io::Error::other("the reader thread ended at once"), reader));
                 }
                 Ok(Self {
                     receiver,
                     batch: Vec::new().into_iter(),
-                    line: 0,
+                    position: 0,
                     reader: None,
                     thread: Some(thread),
                 })
@@ -95,35 +102,38 @@ impl<R: Read + Send + 'static> ReadAhead<R> {
         }
     }
 
-    /// The line of the last sample returned (for messages about it).
-    pub fn line(&self) -> u64 {
-        self.line
+    /// The position of the last sample returned (for messages about it).
+    pub fn position(&self) -> u64 {
+        self.position
     }
 
     /// The reader, back from its thread once the stream has ended (the
     /// iterator returned `None`); `None` before.
-    pub fn finish(&self) -> Option<&CsvLogReader<R>> {
+    pub fn finish(&self) -> Option<&I> {
         self.reader.as_deref()
     }
 
     /// Takes the reader back once the stream has ended.
-    pub fn into_reader(mut self) -> Option<Box<CsvLogReader<R>>> {
+    pub fn into_reader(mut self) -> Option<Box<I>> {
         self.reader.take()
     }
 }
 
 /// The thread's work: batches of items until the reader's stream ends or
 /// the receiving side is gone.
-fn read<R: Read>(mut reader: Box<CsvLogReader<R>>, sender: &SyncSender<Message<R>>) {
+fn read<I, E>(mut reader: Box<I>, position: fn(&I) -> u64, sender: &SyncSender<Message<I, E>>)
+where
+    I: Iterator<Item = Result<Sample, E>>,
+{
     loop {
         let mut batch = Vec::with_capacity(BATCH_SAMPLES);
         let mut error = None;
         let mut ended = false;
         while batch.len() < BATCH_SAMPLES {
             match reader.next() {
-                Some(Ok(sample)) => batch.push((sample, reader.line())),
+                Some(Ok(sample)) => batch.push((sample, position(&reader))),
                 Some(Err(e)) => {
-                    error = Some(Message::Error(Box::new(e), reader.line()));
+                    error = Some(Message::Error(Box::new(e), position(&reader)));
                     break;
                 }
                 None => {
@@ -148,22 +158,27 @@ fn read<R: Read>(mut reader: Box<CsvLogReader<R>>, sender: &SyncSender<Message<R
     }
 }
 
-impl<R: Read + Send + 'static> Iterator for ReadAhead<R> {
-    type Item = Result<Sample, LogError>;
+impl<I, E> Iterator for ReadAhead<I, E>
+where
+    I: Iterator<Item = Result<Sample, E>> + Send + 'static,
+    E: Send + 'static,
+{
+    type Item = Result<Sample, E>;
 
     fn next(&mut self) -> Option<Self::Item> {
         loop {
-            if let Some((sample, line)) = self.batch.next() {
-                self.line = line;
+            if let Some((sample, position)) = self.batch.next() {
+                self.position = position;
                 return Some(Ok(sample));
             }
             if self.reader.is_some() {
                 return None;
             }
-            match self.receiver.recv() {
+            let message = self.receiver.recv();
+            match message {
                 Ok(Message::Batch(batch)) => self.batch = batch.into_iter(),
-                Ok(Message::Error(error, line)) => {
-                    self.line = line;
+                Ok(Message::Error(error, position)) => {
+                    self.position = position;
                     return Some(Err(*error));
                 }
                 Ok(Message::Done(reader)) => {
@@ -174,8 +189,16 @@ impl<R: Read + Send + 'static> Iterator for ReadAhead<R> {
                     }
                     return None;
                 }
-                // The thread died (a panic in the reader: a bug); the stream ends.
-                Err(_) => return None,
+                Err(_) => {
+                    // The thread ended without its last message: the reader
+                    // panicked. The same panic as on the caller's thread.
+                    if let Some(thread) = self.thread.take()
+                        && let Err(panic) = thread.join()
+                    {
+                        std::panic::resume_unwind(panic);
+                    }
+                    return None;
+                }
             }
         }
     }
@@ -183,8 +206,8 @@ impl<R: Read + Send + 'static> Iterator for ReadAhead<R> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::CsvOptions;
     use super::*;
+    use crate::csv_log::{CsvLogReader, CsvOptions};
 
     fn log(rows: usize, bad_line: Option<usize>) -> String {
         let mut text = String::from("# a comment\nt,fx,fy,fz,tx,ty,tz\n");
@@ -206,10 +229,12 @@ mod tests {
             expected.push((item.map_err(|e| e.to_string()), direct.line()));
         }
         let reader = CsvLogReader::from_reader("a.csv", std::io::Cursor::new(text.to_owned()), &options).unwrap();
-        let mut ahead = ReadAhead::spawn(reader).map_err(|(e, _)| e).unwrap();
+        let mut ahead = ReadAhead::spawn(reader, CsvLogReader::line)
+            .map_err(|(e, _)| e)
+            .unwrap();
         let mut got = Vec::new();
         while let Some(item) = ahead.next() {
-            got.push((item.map_err(|e| e.to_string()), ahead.line()));
+            got.push((item.map_err(|e| e.to_string()), ahead.position()));
         }
         let back = ahead.finish().expect("the reader comes back at the end");
         assert_eq!(back.stats(), direct.stats());
@@ -246,7 +271,9 @@ mod tests {
     fn dropping_it_early_stops_the_thread() {
         let text = log(BATCH_SAMPLES * (BATCHES_IN_FLIGHT + 4), None);
         let reader = CsvLogReader::from_reader("a.csv", std::io::Cursor::new(text), &CsvOptions::default()).unwrap();
-        let mut ahead = ReadAhead::spawn(reader).map_err(|(e, _)| e).unwrap();
+        let mut ahead = ReadAhead::spawn(reader, CsvLogReader::line)
+            .map_err(|(e, _)| e)
+            .unwrap();
         assert!(ahead.next().unwrap().is_ok());
         assert!(ahead.finish().is_none(), "the reader is still on its thread");
         let thread = ahead.thread.take().unwrap();
