@@ -23,17 +23,24 @@ pub const BATCH_SAMPLES: usize = 2048;
 /// Batches read ahead of the caller at most.
 pub const BATCHES_IN_FLIGHT: usize = 4;
 
-/// A sample and its position.
-type Item = (Sample, u64);
-
 /// What the reader thread sends.
 enum Message<I, E> {
-    /// The next samples, in order.
-    Batch(Vec<Item>),
+    /// The next samples, in order, and their positions.
+    Batch(Vec<Sample>, Vec<u64>),
     /// The reader's error, after the samples before it, with its position.
     Error(Box<E>, u64),
     /// The end of the stream: the reader, with its warnings and counts.
     Done(Box<I>),
+}
+
+/// What the next message brought.
+enum Received<E> {
+    /// A new current batch.
+    Batch,
+    /// The reader's error.
+    Error(E),
+    /// The end of the stream.
+    End,
 }
 
 /// What [`ReadAhead::spawn`] gives back when no thread can be started: the
@@ -45,7 +52,10 @@ pub type NotSpawned<I> = (std::io::Error, Box<I>);
 /// thread; iterate it as the reader.
 pub struct ReadAhead<I, E> {
     receiver: Receiver<Message<I, E>>,
-    batch: std::vec::IntoIter<Item>,
+    /// The current batch, returned from `next` on.
+    samples: Vec<Sample>,
+    positions: Vec<u64>,
+    next: usize,
     /// The position of the last item returned.
     position: u64,
     reader: Option<Box<I>>,
@@ -92,7 +102,9 @@ where
                 }
                 Ok(Self {
                     receiver,
-                    batch: Vec::new().into_iter(),
+                    samples: Vec::new(),
+                    positions: Vec::new(),
+                    next: 0,
                     position: 0,
                     reader: None,
                     thread: Some(thread),
@@ -117,6 +129,73 @@ where
     pub fn into_reader(mut self) -> Option<Box<I>> {
         self.reader.take()
     }
+
+    /// The next samples at once (at least one), into `samples`, with their
+    /// positions, in place of that many calls of `next` (without moving
+    /// each sample through them); `Some(Err)` for the reader's error, after
+    /// the samples before it; `None` at the end.
+    pub fn next_batch(&mut self, samples: &mut Vec<Sample>, positions: &mut Vec<u64>) -> Option<Result<(), E>> {
+        loop {
+            if self.next < self.samples.len() {
+                if self.next == 0 {
+                    std::mem::swap(samples, &mut self.samples);
+                    std::mem::swap(positions, &mut self.positions);
+                } else {
+                    samples.clear();
+                    samples.extend_from_slice(&self.samples[self.next..]);
+                    positions.clear();
+                    positions.extend_from_slice(&self.positions[self.next..]);
+                }
+                self.samples.clear();
+                self.positions.clear();
+                self.next = 0;
+                self.position = positions.last().copied().unwrap_or(self.position);
+                return Some(Ok(()));
+            }
+            match self.receive() {
+                Received::Batch => {}
+                Received::Error(e) => return Some(Err(e)),
+                Received::End => return None,
+            }
+        }
+    }
+
+    /// Takes the next message: a batch becomes the current one.
+    fn receive(&mut self) -> Received<E> {
+        if self.reader.is_some() {
+            return Received::End;
+        }
+        match self.receiver.recv() {
+            Ok(Message::Batch(samples, positions)) => {
+                self.samples = samples;
+                self.positions = positions;
+                self.next = 0;
+                Received::Batch
+            }
+            Ok(Message::Error(error, position)) => {
+                self.position = position;
+                Received::Error(*error)
+            }
+            Ok(Message::Done(reader)) => {
+                self.reader = Some(reader);
+                if let Some(thread) = self.thread.take() {
+                    // The thread has sent its last message and returns.
+                    let _ = thread.join();
+                }
+                Received::End
+            }
+            Err(_) => {
+                // The thread ended without its last message: the reader
+                // panicked. The same panic as on the caller's thread.
+                if let Some(thread) = self.thread.take()
+                    && let Err(panic) = thread.join()
+                {
+                    std::panic::resume_unwind(panic);
+                }
+                Received::End
+            }
+        }
+    }
 }
 
 /// The thread's work: batches of items until the reader's stream ends or
@@ -127,11 +206,15 @@ where
 {
     loop {
         let mut batch = Vec::with_capacity(BATCH_SAMPLES);
+        let mut positions = Vec::with_capacity(BATCH_SAMPLES);
         let mut error = None;
         let mut ended = false;
         while batch.len() < BATCH_SAMPLES {
             match reader.next() {
-                Some(Ok(sample)) => batch.push((sample, position(&reader))),
+                Some(Ok(sample)) => {
+                    batch.push(sample);
+                    positions.push(position(&reader));
+                }
                 Some(Err(e)) => {
                     error = Some(Message::Error(Box::new(e), position(&reader)));
                     break;
@@ -142,7 +225,7 @@ where
                 }
             }
         }
-        if !batch.is_empty() && sender.send(Message::Batch(batch)).is_err() {
+        if !batch.is_empty() && sender.send(Message::Batch(batch, positions)).is_err() {
             return;
         }
         if let Some(error) = error
@@ -167,38 +250,15 @@ where
 
     fn next(&mut self) -> Option<Self::Item> {
         loop {
-            if let Some((sample, position)) = self.batch.next() {
-                self.position = position;
-                return Some(Ok(sample));
+            if let (Some(sample), Some(position)) = (self.samples.get(self.next), self.positions.get(self.next)) {
+                self.next += 1;
+                self.position = *position;
+                return Some(Ok(*sample));
             }
-            if self.reader.is_some() {
-                return None;
-            }
-            let message = self.receiver.recv();
-            match message {
-                Ok(Message::Batch(batch)) => self.batch = batch.into_iter(),
-                Ok(Message::Error(error, position)) => {
-                    self.position = position;
-                    return Some(Err(*error));
-                }
-                Ok(Message::Done(reader)) => {
-                    self.reader = Some(reader);
-                    if let Some(thread) = self.thread.take() {
-                        // The thread has sent its last message and returns.
-                        let _ = thread.join();
-                    }
-                    return None;
-                }
-                Err(_) => {
-                    // The thread ended without its last message: the reader
-                    // panicked. The same panic as on the caller's thread.
-                    if let Some(thread) = self.thread.take()
-                        && let Err(panic) = thread.join()
-                    {
-                        std::panic::resume_unwind(panic);
-                    }
-                    return None;
-                }
+            match self.receive() {
+                Received::Batch => {}
+                Received::Error(e) => return Some(Err(e)),
+                Received::End => return None,
             }
         }
     }
@@ -265,6 +325,57 @@ mod tests {
         }
         let (_, got) = both(&log(10, Some(7)));
         assert!(got.last().unwrap().0.as_ref().unwrap_err().contains("a.csv:7"));
+    }
+
+    #[test]
+    fn batches_give_the_same_samples_positions_and_error_as_one_by_one() {
+        let text = log(BATCH_SAMPLES * 2 + 10, Some(BATCH_SAMPLES + 700));
+        let open = || {
+            let reader =
+                CsvLogReader::from_reader("a.csv", std::io::Cursor::new(text.clone()), &CsvOptions::default()).unwrap();
+            ReadAhead::spawn(reader, CsvLogReader::line)
+                .map_err(|(e, _)| e)
+                .unwrap()
+        };
+        let mut one = open();
+        let mut expected = Vec::new();
+        while let Some(item) = one.next() {
+            expected.push((item.map(|s| s.time_secs).map_err(|e| e.to_string()), one.position()));
+        }
+        // Two samples one by one first, then batches: the rest of the first
+        // batch comes out whole.
+        let mut ahead = open();
+        let mut got = Vec::new();
+        for _ in 0..2 {
+            got.push((
+                ahead.next().unwrap().map(|s| s.time_secs).map_err(|e| e.to_string()),
+                ahead.position(),
+            ));
+        }
+        let (mut samples, mut positions) = (Vec::new(), Vec::new());
+        let mut sizes = Vec::new();
+        while let Some(batch) = ahead.next_batch(&mut samples, &mut positions) {
+            match batch {
+                Ok(()) => {
+                    assert_eq!(samples.len(), positions.len());
+                    assert_eq!(ahead.position(), *positions.last().unwrap());
+                    sizes.push(samples.len());
+                    got.extend(samples.iter().zip(&positions).map(|(s, p)| (Ok(s.time_secs), *p)));
+                }
+                Err(e) => got.push((Err(e.to_string()), ahead.position())),
+            }
+        }
+        assert_eq!(got, expected);
+        assert_eq!(sizes[0], BATCH_SAMPLES - 2);
+        assert!(
+            got.last()
+                .unwrap()
+                .0
+                .as_ref()
+                .unwrap_err()
+                .contains(&format!("a.csv:{}", BATCH_SAMPLES + 700))
+        );
+        assert!(ahead.finish().is_some(), "the reader is back at the end");
     }
 
     #[test]

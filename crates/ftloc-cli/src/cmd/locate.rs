@@ -290,31 +290,36 @@ pub fn locate_with(
     }
     let mut results: Vec<ContactResult> = Vec::new();
     let (mut samples, mut first_secs, mut last_secs) = (0u64, f64::NAN, f64::NAN);
-    while let Some(sample) = source.next() {
-        let sample = sample?;
-        samples += 1;
-        if samples == 1 {
-            first_secs = sample.time_secs;
-        }
-        last_secs = sample.time_secs;
-        // A match, not `with_context`, and no `extend`: a result is large,
-        // and moving one through them for every sample costs more than the
-        // parsing of a field.
-        let pushed = match locator.push(&sample) {
-            Ok(pushed) => pushed,
-            Err(e) => {
-                return Err(anyhow::Error::new(e).context(format!(
-                    "{}: sample at t = {} s",
-                    source.position(),
-                    sample.time_secs
-                )));
+    // The samples come in batches: no move of each one through the layers
+    // of an iterator.
+    let mut batch = Vec::new();
+    while let Some(read) = source.next_batch(&mut batch) {
+        read?;
+        for (index, sample) in batch.iter().enumerate() {
+            samples += 1;
+            if samples == 1 {
+                first_secs = sample.time_secs;
             }
-        };
-        if let Some(p) = plot.as_deref_mut() {
-            p.after_push(&mut locator, pushed.iter());
-        }
-        if let Some(result) = pushed {
-            results.push(result);
+            last_secs = sample.time_secs;
+            // A match, not `with_context`, and no `extend`: a result is
+            // large, and moving one through them for every sample costs more
+            // than the parsing of a field.
+            let pushed = match locator.push(sample) {
+                Ok(pushed) => pushed,
+                Err(e) => {
+                    return Err(anyhow::Error::new(e).context(format!(
+                        "{}: sample at t = {} s",
+                        source.batch_position(index),
+                        sample.time_secs
+                    )));
+                }
+            };
+            if let Some(p) = plot.as_deref_mut() {
+                p.after_push(&mut locator, pushed.iter());
+            }
+            if let Some(result) = pushed {
+                results.push(result);
+            }
         }
     }
     if samples > 0 {

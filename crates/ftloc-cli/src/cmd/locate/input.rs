@@ -279,6 +279,8 @@ pub struct Staged<I, E> {
     stage: Stage<I, E>,
     /// Where the reader's last sample came from (a CSV log's line).
     position: fn(&I) -> u64,
+    /// The positions of the samples of the last batch.
+    positions: Vec<u64>,
 }
 
 enum Stage<I, E> {
@@ -299,7 +301,13 @@ where
         Self {
             stage: Stage::Here(Box::new(reader)),
             position,
+            positions: Vec::new(),
         }
+    }
+
+    /// The position of sample `index` of the last batch.
+    fn batch_position(&self, index: usize) -> u64 {
+        self.positions.get(index).copied().unwrap_or_else(|| self.position())
     }
 
     /// The reader, when it is on this thread (before the first sample and
@@ -321,7 +329,9 @@ where
         }
     }
 
-    fn next(&mut self) -> Option<Result<Sample, E>> {
+    /// Starts reading ahead, unless it has started or no thread can be
+    /// started.
+    fn start(&mut self) {
         if let Stage::Here(_) = self.stage
             && let Stage::Here(reader) = std::mem::replace(&mut self.stage, Stage::Moving)
         {
@@ -331,10 +341,34 @@ where
                 Err((_, reader)) => Stage::Here(reader),
             };
         }
+    }
+
+    fn next(&mut self) -> Option<Result<Sample, E>> {
+        self.start();
+        self.positions.clear();
         match &mut self.stage {
             Stage::Here(r) => r.next(),
             Stage::Ahead(a) => a.next(),
             Stage::Moving => None,
+        }
+    }
+
+    /// The next samples (at least one) into `out`, or the error of the next
+    /// one; `None` at the end.
+    fn next_batch(&mut self, out: &mut Vec<Sample>) -> Option<Result<(), E>> {
+        self.start();
+        match &mut self.stage {
+            Stage::Ahead(a) => a.next_batch(out, &mut self.positions),
+            _ => {
+                out.clear();
+                match self.next()? {
+                    Ok(sample) => {
+                        out.push(sample);
+                        Some(Ok(()))
+                    }
+                    Err(e) => Some(Err(e)),
+                }
+            }
         }
     }
 }
@@ -460,6 +494,37 @@ impl Input<'_> {
                 "give --orientation-topic NAME (a PoseStamped or Imu topic), --pose-topic NAME, or the /tf chain with --world-frame NAME --sensor-frame NAME"
             }
             Self::Arrays(_) => "give the orientation (qw, qx, qy, qz of world_from_sensor per sample)",
+        }
+    }
+
+    /// The next samples (at least one) into `out`, in place of that many
+    /// calls of `next`; the error of the next one; `None` at the end.
+    pub fn next_batch(&mut self, out: &mut Vec<Sample>) -> Option<anyhow::Result<()>> {
+        match self {
+            Self::Csv(c) => c.reader.next_batch(out).map(|r| r.map_err(anyhow::Error::from)),
+            Self::Bag(b) => b
+                .samples
+                .next_batch(out)
+                .map(|r| r.map_err(|e| anyhow::anyhow!(one_line(&e)))),
+            Self::Arrays(a) => {
+                out.clear();
+                match a.next()? {
+                    Ok(sample) => {
+                        out.push(sample);
+                        Some(Ok(()))
+                    }
+                    Err(e) => Some(Err(e)),
+                }
+            }
+        }
+    }
+
+    /// Where sample `index` of the last batch of [`Self::next_batch`]
+    /// came from, for messages (`file:line`).
+    pub fn batch_position(&self, index: usize) -> String {
+        match self {
+            Self::Csv(c) => format!("{}:{}", c.path, c.reader.batch_position(index)),
+            _ => self.position(),
         }
     }
 
