@@ -183,8 +183,13 @@ impl DeviceConfig {
     /// [`NetFtError::Xml`] when `<cfgcpf>` or `<cfgcpt>` is missing or not a
     /// positive number, or a unit is not known.
     pub fn parse_xml(xml: &str) -> Result<Self, NetFtError> {
+        let document = roxmltree::Document::parse(xml).map_err(|e| NetFtError::Xml {
+            element: "netftapi2.xml",
+            problem: format!("not well-formed XML ({e})"),
+        })?;
+        let text = |tag: &str| element_text(&document, tag);
         let number = |tag: &'static str| -> Result<Option<f64>, NetFtError> {
-            match element_text(xml, tag) {
+            match text(tag) {
                 None => Ok(None),
                 Some(text) => text.trim().parse::<f64>().map(Some).map_err(|_| NetFtError::Xml {
                     element: tag,
@@ -200,8 +205,8 @@ impl DeviceConfig {
         };
         let cpf = required("cfgcpf")?;
         let cpt = required("cfgcpt")?;
-        let force_unit = element_text(xml, "scfgfu").map_or_else(|| "N".to_string(), |s| s.trim().to_string());
-        let torque_unit = element_text(xml, "scfgtu").map_or_else(|| "N-m".to_string(), |s| s.trim().to_string());
+        let force_unit = text("scfgfu").map_or_else(|| "N".to_string(), |s| s.trim().to_string());
+        let torque_unit = text("scfgtu").map_or_else(|| "N-m".to_string(), |s| s.trim().to_string());
         let npf = newtons_per_force_unit(&force_unit).ok_or_else(|| NetFtError::Xml {
             element: "scfgfu",
             problem: format!("unknown force unit `{force_unit}` (known: N, kN, lbf, klbf, kgf, gf, ozf)"),
@@ -220,7 +225,7 @@ impl DeviceConfig {
         let rdt_buffer_size = number("comrdtbsiz")?
             .filter(|b| b.is_finite() && *b >= 1.0 && *b <= 1e6)
             .map(|b| b as u32);
-        let serial = element_text(xml, "setserial").map(|s| s.trim().to_string());
+        let serial = text("setserial").map(|s| s.trim().to_string());
         Ok(Self {
             calibration,
             force_unit,
@@ -349,24 +354,12 @@ pub fn torque_unit_code(unit: &str) -> Option<u8> {
     })
 }
 
-/// The text between `<tag>` (or `<tag attr..>`) and `</tag>`, first occurrence.
-fn element_text<'a>(xml: &'a str, tag: &str) -> Option<&'a str> {
-    let mut from = 0;
-    while let Some(rel) = xml[from..].find('<') {
-        let start = from + rel + 1;
-        let rest = &xml[start..];
-        if let Some(after) = rest.strip_prefix(tag)
-            && let Some(c) = after.chars().next()
-            && (c == '>' || c.is_whitespace())
-        {
-            let open_end = start + after.find('>')? + tag.len() + 1;
-            let close = format!("</{tag}>");
-            let end = open_end + xml[open_end..].find(&close)?;
-            return Some(&xml[open_end..end]);
-        }
-        from = start;
-    }
-    None
+/// The text of the first element named `tag` (empty for an empty one).
+fn element_text<'a>(document: &'a roxmltree::Document<'_>, tag: &str) -> Option<&'a str> {
+    document
+        .descendants()
+        .find(|node| node.has_tag_name(tag))
+        .map(|node| node.text().unwrap_or(""))
 }
 
 #[cfg(test)]
@@ -402,5 +395,16 @@ mod tests {
         assert_eq!(back.calibration, c.calibration);
         assert!(DeviceConfig::parse_xml("<netft><cfgcpt>1</cfgcpt></netft>").is_err());
         assert!(DeviceConfig::parse_xml("<netft><cfgcpf>x</cfgcpf><cfgcpt>1</cfgcpt></netft>").is_err());
+        // Not XML at all, or cut short: said so.
+        for bad in ["", "<html><body>404</body>", "cfgcpf=1"] {
+            let e = DeviceConfig::parse_xml(bad).unwrap_err().to_string();
+            assert!(e.contains("not well-formed XML"), "{e}");
+        }
+        // Entities are decoded, nested elements found.
+        let c = DeviceConfig::parse_xml(
+            "<netft><cfg><cfgcpf>1e6</cfgcpf><cfgcpt>1e3</cfgcpt></cfg><setserial>FT&amp;1</setserial></netft>",
+        )
+        .unwrap();
+        assert_eq!(c.serial.as_deref(), Some("FT&1"));
     }
 }
