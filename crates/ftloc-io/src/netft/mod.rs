@@ -3,7 +3,7 @@
 //!
 //! * [`protocol`]: requests, records and datagrams on the wire.
 //! * [`calibration`]: counts to SI, units, `netftapi2.xml`.
-//! * [`http`]: the minimal HTTP/1.0 GET that reads `netftapi2.xml`.
+//! * [`http`]: the HTTP GET (ureq) that reads `netftapi2.xml`.
 //! * [`sequence`]: loss, reordering and duplicates from `rdt_sequence`.
 //! * [`client`]: [`NetFtClient`], start/stop/bias and the receive loop.
 //! * [`emulator`]: [`Emulator`], a Net F/T on 127.0.0.1 with injectable faults.
