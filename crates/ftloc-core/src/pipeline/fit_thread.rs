@@ -6,12 +6,13 @@
 //! changes, fits each part and flags it; it reads nothing else of the
 //! locator, so it gives the same results on any thread. [`FitThread`] runs
 //! the jobs in order on a thread of its own and hands the results back in
-//! the same order.
+//! the same order. At most [`JOBS_IN_FLIGHT`] events wait for it: memory
+//! stays flat in the log's length.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, channel, sync_channel};
 use std::thread::JoinHandle;
 
 use super::flags::{self, EventFacts};
@@ -118,10 +119,14 @@ impl CloseJob {
     }
 }
 
+/// Closed events queued for the fit thread at most (beyond, the caller
+/// waits).
+pub(super) const JOBS_IN_FLIGHT: usize = 8;
+
 /// A thread that runs [`CloseJob`]s in order.
 #[derive(Debug)]
 pub(super) struct FitThread {
-    jobs: Option<Sender<CloseJob>>,
+    jobs: Option<SyncSender<CloseJob>>,
     /// `None` only while dropping.
     results: Option<Receiver<Result<Vec<ContactResult>>>>,
     /// The onsets of the jobs sent and not collected, oldest first.
@@ -136,7 +141,9 @@ pub(super) struct FitThread {
 impl FitThread {
     /// Starts the thread; it fits with `config`.
     pub fn spawn(config: LocateConfig) -> std::io::Result<Self> {
-        let (jobs, inbox) = channel::<CloseJob>();
+        // A bounded queue: when the fits fall behind, detection waits (the
+        // memory of the queued events stays bounded, whatever the log).
+        let (jobs, inbox) = sync_channel::<CloseJob>(JOBS_IN_FLIGHT);
         let (outbox, results) = channel();
         let finished = Arc::new(AtomicUsize::new(0));
         let count = Arc::clone(&finished);
