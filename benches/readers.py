@@ -17,6 +17,7 @@ load and the command; benches/RESULTS.md keeps the figures (issue 17).
 
     python3 benches/readers.py                    # one hour, 3 runs
     python3 benches/readers.py --duration-secs 600 --runs 5
+    python3 benches/readers.py --baseline OLD/ftloc   # also time another build
 """
 
 from __future__ import annotations
@@ -108,6 +109,7 @@ def main() -> int:
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--ftloc", help="the ftloc binary (default: cargo build --release)")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--baseline", help="another ftloc binary to time beside (e.g. a build of an older commit)")
     args = parser.parse_args()
 
     ftloc = ftloc_binary(args.ftloc)
@@ -128,12 +130,16 @@ def main() -> int:
 
     jobs: list[tuple[str, list[float]]] = []
     load_before = os.getloadavg()
-    for label, extra in [
-        ("`ftloc locate` (default robust: read, detect, locate everything)", []),
-        ("`ftloc locate --method lsq`", ["--method", "lsq"]),
-    ]:
-        command = [str(ftloc), "locate", str(log), "--format", "json", *extra]
-        jobs.append((label, [timed(command) for _ in range(args.runs)]))
+    binaries = [("", ftloc)]
+    if args.baseline:
+        binaries.append((f" — baseline `{args.baseline}`", Path(args.baseline)))
+    for suffix, binary in binaries:
+        for label, extra in [
+            ("`ftloc locate` (default robust: read, detect, locate everything)", []),
+            ("`ftloc locate --method lsq`", ["--method", "lsq"]),
+        ]:
+            command = [str(binary), "locate", str(log), "--format", "json", *extra]
+            jobs.append((label + suffix, [timed(command) for _ in range(args.runs)]))
 
     python = venv_python()
     if python is not None:
@@ -153,7 +159,8 @@ def main() -> int:
     print(f"Machine: {machine()}; load average {load_before[0]:.2f} before, {load_after[0]:.2f} after.")
     print(f"Log: `ftloc simulate press --seed {args.seed} --duration-secs {args.duration_secs}` "
           f"({rows} rows, {size_mb:.1f} MB), in the page cache.")
-    print(f"Command: `python3 benches/readers.py --duration-secs {args.duration_secs} --runs {args.runs}`.")
+    baseline = f" --baseline {args.baseline}" if args.baseline else ""
+    print(f"Command: `python3 benches/readers.py --duration-secs {args.duration_secs} --runs {args.runs}{baseline}`.")
     print()
     print(f"| job | median of {args.runs} (s) | min (s) |")
     print("|---|---:|---:|")

@@ -238,9 +238,18 @@ impl<R: Read> RecordReader<R> {
         let delimiter = self.delimiter;
         record.ends.clear();
         record.quoted = false;
-        let has_quote = memchr::memchr(b'"', &record.raw).is_some();
+        // One pass for the delimiters and a quote (a short line: a plain
+        // loop beats `memchr` calls per field).
+        let mut has_quote = false;
+        for (i, &b) in record.raw.iter().enumerate() {
+            if b == delimiter {
+                record.ends.push(i);
+            } else if b == b'"' {
+                has_quote = true;
+                break;
+            }
+        }
         if !has_quote {
-            record.ends.extend(memchr::memchr_iter(delimiter, &record.raw));
             record.ends.push(record.raw.len());
             return Ok(());
         }
