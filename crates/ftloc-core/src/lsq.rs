@@ -160,7 +160,7 @@ pub fn solve(moments: &WrenchMoments, config: &LsqConfig) -> Result<Estimate> {
 /// contraction near the fixed point; once a pass moves the point by less
 /// than `τ` standard deviations the remaining distance to the fixed point is
 /// a fraction of `τ σ`. The streaming estimator's running re-solves use
-/// `τ = 0.1` (see `StreamingConfig::warm_start`; measured against full
+/// `τ = 0.01` (see `StreamingConfig::warm_start`; measured against full
 /// solves in `tests/streaming_warm_start.rs`).
 ///
 /// # Errors
