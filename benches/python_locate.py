@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 import ftloc
+from bench_machine import cpu_model
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -47,14 +48,7 @@ def best_of(repeats: int, fn):
 
 
 def machine() -> str:
-    model = ""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    model = cpu_model()
     load = os.getloadavg() if hasattr(os, "getloadavg") else ("?",)
     return (
         f"nproc = {os.cpu_count()}, {model or platform.processor()}, Python {platform.python_version()}, "

@@ -31,6 +31,8 @@ import sys
 import time
 from pathlib import Path
 
+from bench_machine import cpu_model
+
 ROOT = Path(__file__).resolve().parent.parent
 TARGET = ROOT / "target"
 VENV = TARGET / "bench-readers-venv"
@@ -92,14 +94,7 @@ def timed(command: list[str]) -> float:
 
 
 def machine() -> str:
-    model = "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    model = cpu_model() or "unknown CPU"
     return f"{os.cpu_count()} cores ({model}), {platform.system()} {platform.release()}"
 
 

@@ -46,31 +46,15 @@ fn fast_path(bytes: &[u8]) -> Option<f64> {
         _ => (false, bytes),
     };
     let mut mantissa: u64 = 0;
-    let mut digits = 0usize;
-    let mut i = 0usize;
-    while let Some(&b) = rest.get(i) {
-        let d = b.wrapping_sub(b'0');
-        if d > 9 {
-            break;
-        }
-        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
-        digits += 1;
-        i += 1;
-    }
+    let integer_digits = read_digits(rest, &mut mantissa);
+    let mut i = integer_digits;
     let mut fraction_digits = 0usize;
     if rest.get(i) == Some(&b'.') {
         i += 1;
-        while let Some(&b) = rest.get(i) {
-            let d = b.wrapping_sub(b'0');
-            if d > 9 {
-                break;
-            }
-            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
-            digits += 1;
-            fraction_digits += 1;
-            i += 1;
-        }
+        fraction_digits = read_digits(&rest[i..], &mut mantissa);
+        i += fraction_digits;
     }
+    let digits = integer_digits + fraction_digits;
     // 19 digits always fit in a u64 (10^19 - 1 < 2^64); more may have wrapped.
     if digits == 0 || digits > 19 {
         return None;
@@ -115,6 +99,22 @@ fn fast_path(bytes: &[u8]) -> Option<f64> {
         mantissa as f64 / *POWERS_OF_TEN.get(exponent.unsigned_abs() as usize)?
     };
     Some(if negative { -magnitude } else { magnitude })
+}
+
+/// Appends the decimal digits at the start of `bytes` to `mantissa`
+/// (wrapping: the caller refuses more than 19); returns how many.
+#[inline]
+fn read_digits(bytes: &[u8], mantissa: &mut u64) -> usize {
+    let mut count = 0;
+    for &b in bytes {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        *mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+        count += 1;
+    }
+    count
 }
 
 #[cfg(test)]
