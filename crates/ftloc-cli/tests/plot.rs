@@ -16,12 +16,13 @@ use scenario_support::{ftloc, simulate};
 use serde_json::Value;
 
 const TIMELINE_SIZE: (u32, u32) = (1600, 900);
-const CONTACT_SIZE: (u32, u32) = (1600, 1300);
+const CONTACT_SIZE: (u32, u32) = (1200, 980);
 
-/// Width, height and the RGB(A) bytes of a PNG.
+/// Width, height and the RGB(A) bytes of a PNG (a palette one expanded).
 fn decode_png(path: &Path) -> (u32, u32, Vec<u8>, usize) {
     let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let decoder = png::Decoder::new(std::io::BufReader::new(file));
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    decoder.set_transformations(png::Transformations::EXPAND);
     let mut reader = decoder
         .read_info()
         .unwrap_or_else(|e| panic!("{} is not a PNG: {e}", path.display()));
@@ -29,6 +30,7 @@ fn decode_png(path: &Path) -> (u32, u32, Vec<u8>, usize) {
     let info = reader.next_frame(&mut buf).unwrap();
     buf.truncate(info.buffer_size());
     let channels = info.color_type.samples();
+    assert!(channels >= 3, "{}: {:?}", path.display(), info.color_type);
     (info.width, info.height, buf, channels)
 }
 
@@ -276,4 +278,63 @@ fn the_page_renders_in_headless_chromium() {
     // A blank page is one colour; the table and the timeline give many.
     assert!(colours >= 20, "{colours} colours");
     assert!(variance > 100.0, "grey variance {variance}");
+}
+
+/// Rows (pixels) of a contact picture: the header, the wrench panels, the
+/// three planes, the residuals (report/plot_contact.rs, `ROWS_PX`).
+const HEADER_ROWS: std::ops::Range<u32> = 0..84;
+const WRENCH_ROWS: std::ops::Range<u32> = 84..334;
+const PLANE_ROWS: std::ops::Range<u32> = 334..734;
+/// The grey of the tool mesh's outline.
+const MESH_GREY: [u8; 3] = [110, 110, 110];
+
+/// Pixels of `rows` where two RGB pictures differ, and those of colour
+/// `colour` in each.
+fn compare_rows(a: &[u8], b: &[u8], rows: std::ops::Range<u32>, colour: [u8; 3]) -> (usize, usize, usize) {
+    let row_bytes = 3 * CONTACT_SIZE.0 as usize;
+    let span = rows.start as usize * row_bytes..rows.end as usize * row_bytes;
+    let (a, b) = (&a[span.clone()], &b[span]);
+    let differ = a.chunks_exact(3).zip(b.chunks_exact(3)).filter(|(p, q)| p != q).count();
+    let count = |x: &[u8]| x.chunks_exact(3).filter(|p| **p == colour).count();
+    (differ, count(a), count(b))
+}
+
+#[test]
+fn the_tool_mesh_outline_is_drawn_in_the_planes_only() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (sim, _) = simulate(tmp.path(), "mesh-straight", 1);
+    let csv = sim.join("wrench.csv");
+    let mesh = sim.join("tool.stl");
+    let (plain_dir, mesh_dir) = (tmp.path().join("plain"), tmp.path().join("mesh"));
+    let plain = locate_plot(&csv, &plain_dir, &[]);
+    let with_mesh = locate_plot(&csv, &mesh_dir, &["--tool-mesh", mesh.to_str().unwrap()]);
+    check_folder(&mesh_dir, &with_mesh, "mesh");
+    let n = with_mesh["contacts"].as_array().unwrap().len();
+    assert_eq!(n, plain["contacts"].as_array().unwrap().len());
+    assert!(n > 0);
+    for k in 1..=n {
+        let name = format!("contact-{k:02}.png");
+        let (_, _, a, ca) = decode_png(&plain_dir.join(&name));
+        let (_, _, b, cb) = decode_png(&mesh_dir.join(&name));
+        assert_eq!((ca, cb), (3, 3), "{name}: RGB after expansion");
+        // The wrench over time and the residuals do not depend on the mesh
+        // (but for a few single pixels: the rarest colours of a picture
+        // take the nearest of its 256 most frequent, which depend on the
+        // whole picture).
+        let residual_rows = PLANE_ROWS.end..CONTACT_SIZE.1;
+        for (rows, what) in [(WRENCH_ROWS, "wrench panels"), (residual_rows, "residual panel")] {
+            let (differ, grey_plain, grey_mesh) = compare_rows(&a, &b, rows, MESH_GREY);
+            assert!(differ < 100, "{name}: {what}: {differ} pixels differ");
+            assert!(grey_plain + grey_mesh < 10, "{name}: {what}: no outline");
+        }
+        // The caption has the point on the mesh.
+        assert!(compare_rows(&a, &b, HEADER_ROWS, MESH_GREY).0 > 0, "{name}: caption");
+        // The planes: the outline (the box's faces next to the point: the
+        // simulated presses are on its faces) in its grey, absent without
+        // a mesh.
+        let (differ, grey_plain, grey_mesh) = compare_rows(&a, &b, PLANE_ROWS, MESH_GREY);
+        assert!(grey_plain < 10, "{name}: {grey_plain} grey pixels without a mesh");
+        assert!(grey_mesh > 200, "{name}: {grey_mesh} outline pixels");
+        assert!(differ >= grey_mesh, "{name}");
+    }
 }

@@ -91,6 +91,17 @@ impl ToolMesh {
         })
     }
 
+    /// The vertices (m, sensor frame).
+    pub fn vertices(&self) -> &[Point3<f64>] {
+        self.trimesh.vertices()
+    }
+
+    /// The triangles, indices into [`Self::vertices`], in the order of
+    /// [`Self::normal`].
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        self.trimesh.indices()
+    }
+
     /// Number of triangles.
     pub fn triangle_count(&self) -> usize {
         self.normals.len()

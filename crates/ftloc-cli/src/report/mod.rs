@@ -6,8 +6,10 @@
 //! their data ([`plot_data`]), the timeline, one picture per contact and
 //! the page.
 
+mod plot_canvas;
 pub mod plot_contact;
 pub mod plot_data;
+pub mod plot_mesh;
 mod plot_page;
 mod plot_style;
 pub mod plot_timeline;

@@ -10,19 +10,42 @@ use std::path::Path;
 use ftloc_core::LineOfAction;
 use ftloc_io::contact_json::{ContactJson, LocateJson};
 use nalgebra::{Matrix3, Vector3};
-use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::plot_data::{ContactPlot, PlotData};
+use super::plot_mesh::{MeshOutline, PLANES};
 use super::plot_style::{
-    AXIS_COLOURS, BLUE, CAPTION_PX, Chart, GRID, INK, LABEL_PX, Mark, SHADE, TITLE_PX, VERMILLION, columns,
-    draw_envelope, legend_row, padded, render, sig, union,
+    AXIS_COLOURS, Area, BLUE, Chart, GRID, INK, Mark, SHADE, VERMILLION, columns, draw_envelope, legend_row, padded,
+    render, sig, union,
 };
 use super::plot_timeline::{EPOCH_SECS, wrap};
 
-/// Size of a `contact-NN.png` (pixels).
-pub const CONTACT_SIZE: (u32, u32) = (1600, 1300);
+/// Size of a `contact-NN.png` (pixels): the four panels legible at 100 %
+/// zoom, 44 % fewer pixels than the first version's 1600 × 1300 (the time
+/// to draw and encode grows with them).
+pub const CONTACT_SIZE: (u32, u32) = (1200, 980);
+/// Font size of the picture's title.
+const TITLE_PX: u32 = 21;
+/// Font size of the panel titles.
+const CAPTION_PX: u32 = 15;
+/// Font size of the caption lines under the title.
+const HEADER_PX: u32 = 14;
+/// Font size of tick labels, axis names and legends.
+const LABEL_PX: u32 = 13;
+/// Heights (pixels) of the header, the wrench row and the planes row; the
+/// residual row takes the rest.
+const ROWS_PX: (u32, u32, u32) = (84, 250, 400);
+/// Width (pixels) of a time axis' label area (left) and height of its
+/// tick area (bottom).
+const TIME_LABELS_PX: (u32, u32) = (66, 38);
 
+/// Most lines of action drawn per plane (evenly spaced among the
+/// collected ones): the crossing stays as clear, and halving the 150
+/// collected saved a third of the drawing time.
+const DRAWN_LINES: usize = 75;
+/// The tool mesh's outline: a mid grey, apart from the near-black marks,
+/// the light grid and the colours of the data.
+const MESH: RGBColor = RGBColor(110, 110, 110);
 /// Points on an ellipse outline.
 const ELLIPSE_POINTS: usize = 96;
 /// Half-width of a projection panel, in 3-sigma radii of the largest
@@ -34,7 +57,6 @@ const PANEL_MIN_HALF_MM: f64 = 0.5;
 /// Half-width (mm) of the projection panels of an unobservable contact.
 const UNOBSERVABLE_HALF_MM: f64 = 25.0;
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 type Fallible = Result<(), Box<dyn std::error::Error>>;
 
 /// Draws the picture of contact `number` (1-based) into `path`.
@@ -57,27 +79,27 @@ pub fn draw_contact(
         .unwrap_or(0.0);
     let (header_lines, title) = caption(number, plot, contact, json, offset);
     render(path, CONTACT_SIZE, |root| {
-        let (header, body) = root.split_vertically(104);
+        let (header, body) = root.split_vertically(ROWS_PX.0);
         header.draw(&Text::new(
             title.clone(),
-            (24, 10),
+            (16, 8),
             ("sans-serif", TITLE_PX).into_font().color(&INK),
         ))?;
         for (i, line) in header_lines.iter().enumerate() {
             header.draw(&Text::new(
                 line.clone(),
-                (24, 44 + 20 * i as i32),
-                ("sans-serif", CAPTION_PX - 2).into_font().color(&INK),
+                (16, 36 + 16 * i as i32),
+                ("sans-serif", HEADER_PX).into_font().color(&INK),
             ))?;
         }
-        let (wrench_row, rest) = body.split_vertically(330);
-        let (planes_row, residual_row) = rest.split_vertically(520);
-        let (force, torque) = wrench_row.split_horizontally(800);
+        let (wrench_row, rest) = body.split_vertically(ROWS_PX.1);
+        let (planes_row, residual_row) = rest.split_vertically(ROWS_PX.2);
+        let (force, torque) = wrench_row.split_horizontally(CONTACT_SIZE.0 / 2);
         wrench_panel(&force, plot, &json.frame, offset, false)?;
         wrench_panel(&torque, plot, &json.frame, offset, true)?;
         let planes = planes_row.split_evenly((1, 3));
-        for (area, axes) in planes.iter().zip([(0, 1), (0, 2), (1, 2)]) {
-            plane_panel(area, plot, &json.frame, axes)?;
+        for (k, area) in planes.iter().enumerate() {
+            plane_panel(area, plot, contact, data.mesh_outline.as_ref(), &json.frame, k)?;
         }
         residual_panel(&residual_row, plot, data, &json.frame, offset)?;
         Ok(())
@@ -148,7 +170,7 @@ fn caption(
         }
     );
     let mut lines = vec![point];
-    lines.extend(wrap(&second, 150));
+    lines.extend(wrap(&second, 160));
     lines.truncate(3);
     (lines, title)
 }
@@ -190,11 +212,11 @@ fn wrench_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, offset: f64, t
         ("sans-serif", CAPTION_PX).into_font().color(&INK),
     )?;
     let mut chart: Chart<'_, '_> = ChartBuilder::on(&area)
-        .margin_left(14)
-        .margin_right(24)
-        .margin_bottom(4)
-        .x_label_area_size(46)
-        .y_label_area_size(80)
+        .margin_left(8)
+        .margin_right(16)
+        .margin_bottom(2)
+        .x_label_area_size(TIME_LABELS_PX.1)
+        .y_label_area_size(TIME_LABELS_PX.0)
         .build_cartesian_2d(x.0..x.1, y0..y1)?;
     chart.draw_series(std::iter::once(Rectangle::new(
         [(r.t_start - offset, y0), (r.t_end - offset, y1)],
@@ -205,10 +227,10 @@ fn wrench_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, offset: f64, t
         .x_desc(if offset != 0.0 { "time after t0 (s)" } else { "time (s)" })
         .y_desc(format!("{} ({unit}), frame {frame}", title.to_lowercase()))
         .label_style(("sans-serif", LABEL_PX))
-        .axis_desc_style(("sans-serif", LABEL_PX + 1))
+        .axis_desc_style(("sans-serif", LABEL_PX))
         .max_light_lines(0)
         .bold_line_style(GRID)
-        .x_labels(8)
+        .x_labels(7)
         .y_labels(6)
         .draw()?;
     let (width_px, _) = chart.plotting_area().dim_in_pixel();
@@ -219,7 +241,7 @@ fn wrench_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, offset: f64, t
                 baseline_points.iter().map(|(t, v)| (t - offset, v[k])),
                 8,
                 5,
-                colour.mix(0.95).stroke_width(2),
+                colour.stroke_width(2),
             ))?;
         }
         let cols = columns(plot.wrench.bins(), k, plot.window_secs, width_px, offset);
@@ -237,12 +259,12 @@ fn wrench_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, offset: f64, t
         .map(|i| (Mark::Line(AXIS_COLOURS[i], 2), names[i].to_owned()))
         .collect();
     if has_baseline {
-        entries.push((Mark::Dashed(INK, 2), "baseline (component colours)".into()));
+        entries.push((Mark::Dashed(INK, 2), "baseline (colours of x, y, z)".into()));
     }
-    entries.push((Mark::Dashed(INK, 2), "onset, end (vertical)".into()));
+    entries.push((Mark::Dashed(INK, 2), "onset, end".into()));
     let (xs, ys) = chart.plotting_area().get_pixel_range();
     let (bx, by) = area.get_base_pixel();
-    legend_row(&area, (xs.start - bx + 12, ys.start - by + 14), &entries)?;
+    legend_row(&area, (xs.start - bx + 12, ys.start - by + 13), LABEL_PX, &entries)?;
     Ok(())
 }
 
@@ -272,8 +294,23 @@ fn eigen2(a: f64, b: f64, c: f64) -> (f64, f64, f64) {
 
 /// The part of the line `p + s d` inside the box `[x0, x1] × [y0, y1]`
 /// (Liang–Barsky), if any.
-fn clip(p: (f64, f64), d: (f64, f64), (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> Option<[(f64, f64); 2]> {
-    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+fn clip(p: (f64, f64), d: (f64, f64), xr: (f64, f64), yr: (f64, f64)) -> Option<[(f64, f64); 2]> {
+    clip_range(p, d, xr, yr, (f64::NEG_INFINITY, f64::INFINITY))
+}
+
+/// The part of the segment `[p, q]` inside the box.
+fn clip_segment(p: (f64, f64), q: (f64, f64), xr: (f64, f64), yr: (f64, f64)) -> Option<[(f64, f64); 2]> {
+    clip_range(p, (q.0 - p.0, q.1 - p.1), xr, yr, (0.0, 1.0))
+}
+
+/// [`clip`] for `s` in `[lo, hi]`.
+fn clip_range(
+    p: (f64, f64),
+    d: (f64, f64),
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+    (mut lo, mut hi): (f64, f64),
+) -> Option<[(f64, f64); 2]> {
     for (pk, dk, a, b) in [(p.0, d.0, x0, x1), (p.1, d.1, y0, y1)] {
         if dk.abs() < 1e-12 {
             if pk < a || pk > b {
@@ -289,12 +326,25 @@ fn clip(p: (f64, f64), d: (f64, f64), (x0, x1): (f64, f64), (y0, y1): (f64, f64)
         .then_some([(p.0 + lo * d.0, p.1 + lo * d.1), (p.0 + hi * d.0, p.1 + hi * d.1)])
 }
 
-/// The lines of action projected on the plane of axes `(a, b)` around the
-/// estimate, with its 1- and 3-sigma ellipses.
-fn plane_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, (a, b): (usize, usize)) -> Fallible {
+/// The lines of action projected on plane `k` of [`PLANES`] around the
+/// estimate, with its 1- and 3-sigma ellipses; with a mesh, its outline
+/// and the estimate on it (`contact`'s point when its source is the mesh).
+fn plane_panel(
+    area: &Area<'_>,
+    plot: &ContactPlot,
+    contact: &ContactJson,
+    outline: Option<&MeshOutline>,
+    frame: &str,
+    k: usize,
+) -> Fallible {
     const NAMES: [&str; 3] = ["x", "y", "z"];
+    let (a, b) = PLANES[k];
     let est = &plot.result.estimate;
-    let centre3: Vector3<f64> = est.point.unwrap_or(est.line.point) * 1e3;
+    let on_mesh: Option<Vector3<f64>> = contact
+        .point
+        .filter(|_| matches!(contact.source.as_deref(), Some("mesh" | "fused")))
+        .map(|p| Vector3::new(p[0], p[1], p[2]) * 1e3);
+    let centre3: Vector3<f64> = est.point.map(|p| p * 1e3).or(on_mesh).unwrap_or(est.line.point * 1e3);
     let centre = (centre3[a], centre3[b]);
     let half = match (&est.point, &est.covariance) {
         (Some(_), Some(cov)) => {
@@ -309,7 +359,7 @@ fn plane_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, (a, b): (usize,
         ("sans-serif", CAPTION_PX).into_font().color(&INK),
     )?;
     let (w, h) = area.dim_in_pixel();
-    let (label_x, label_y, margin) = (46u32, 76u32, 12u32);
+    let (label_x, label_y, margin) = (38u32, 62u32, 8u32);
     let plot_w = f64::from(w.saturating_sub(label_y + 2 * margin).max(1));
     let plot_h = f64::from(h.saturating_sub(label_x + 2 * margin).max(1));
     // Equal scales on both axes.
@@ -329,19 +379,21 @@ fn plane_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, (a, b): (usize,
         .configure_mesh()
         .x_desc(format!("{} (mm), frame {frame}", NAMES[a]))
         .y_desc(format!("{} (mm), frame {frame}", NAMES[b]))
-        .label_style(("sans-serif", LABEL_PX - 1))
-        .axis_desc_style(("sans-serif", LABEL_PX + 1))
+        .label_style(("sans-serif", LABEL_PX))
+        .axis_desc_style(("sans-serif", LABEL_PX))
         .max_light_lines(0)
         .bold_line_style(GRID)
-        .x_labels(6)
-        .y_labels(6)
+        .x_labels(5)
+        .y_labels(5)
         .draw()?;
     let line_style = BLUE.mix(0.35).stroke_width(1);
     let project = |l: &LineOfAction| {
         let p = l.point * 1e3;
         ((p[a], p[b]), (l.direction[a], l.direction[b]))
     };
-    chart.draw_series(plot.lines.iter().filter_map(|l| {
+    let step = plot.lines.len().div_ceil(DRAWN_LINES).max(1);
+    let drawn = plot.lines.len().div_ceil(step);
+    chart.draw_series(plot.lines.iter().step_by(step).filter_map(|l| {
         let (p, d) = project(l);
         if d.0.hypot(d.1) < 1e-6 {
             // Perpendicular to the plane: a point.
@@ -351,8 +403,40 @@ fn plane_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, (a, b): (usize,
     }))?;
     chart
         .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
-        .label(format!("lines of action ({})", plot.lines.len()))
+        .label(if drawn == plot.lines.len() {
+            format!("lines of action ({drawn})")
+        } else {
+            format!("lines of action ({drawn} of {})", plot.lines.len())
+        })
         .legend(move |(px, py)| PathElement::new(vec![(px, py), (px + 22, py)], BLUE.stroke_width(2)));
+    if let Some(outline) = outline {
+        let segments: Vec<[(f64, f64); 2]> = outline.planes[k]
+            .iter()
+            .filter_map(|[p, q]| clip_segment((p.0 * 1e3, p.1 * 1e3), (q.0 * 1e3, q.1 * 1e3), xr, yr))
+            .collect();
+        let label = if segments.is_empty() {
+            "tool mesh outline (out of view)".to_owned()
+        } else {
+            "tool mesh outline".to_owned()
+        };
+        chart
+            .draw_series(
+                segments
+                    .into_iter()
+                    .map(|seg| PathElement::new(seg.to_vec(), MESH.stroke_width(2))),
+            )?
+            .label(label)
+            .legend(|(px, py)| PathElement::new(vec![(px, py), (px + 22, py)], MESH.stroke_width(2)));
+    }
+    if let Some(p) = on_mesh {
+        chart
+            .draw_series(std::iter::once(Circle::new((p[a], p[b]), 7, INK.stroke_width(2))))?
+            .label(format!(
+                "estimate on the mesh ({})",
+                contact.source.as_deref().unwrap_or("mesh")
+            ))
+            .legend(|(px, py)| Circle::new((px + 11, py), 6, INK.stroke_width(2)));
+    }
     if let (Some(_), Some(cov)) = (&est.point, &est.covariance) {
         chart
             .draw_series(std::iter::once(PathElement::new(
@@ -376,7 +460,11 @@ fn plane_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, (a, b): (usize,
             });
         chart
             .draw_series(std::iter::once(Cross::new(centre, 7, INK.stroke_width(2))))?
-            .label("estimate")
+            .label(if on_mesh.is_some() {
+                "estimate from the wrench"
+            } else {
+                "estimate"
+            })
             .legend(|(px, py)| Cross::new((px + 11, py), 6, INK.stroke_width(2)));
     } else {
         // The line the contact lies on.
@@ -394,10 +482,10 @@ fn plane_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, (a, b): (usize,
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
+        .background_style(WHITE)
         .border_style(INK)
-        .label_font(("sans-serif", LABEL_PX - 2))
-        .margin(6)
+        .label_font(("sans-serif", LABEL_PX - 1))
+        .margin(4)
         .draw()?;
     Ok(())
 }
@@ -425,18 +513,18 @@ fn residual_panel(area: &Area<'_>, plot: &ContactPlot, data: &PlotData, frame: &
     .map_or(1.0, |(_, hi)| hi * 1.3)
     .max(1e-9);
     let mut chart: Chart<'_, '_> = ChartBuilder::on(&area)
-        .margin_left(14)
-        .margin_right(28)
-        .margin_bottom(6)
-        .x_label_area_size(46)
-        .y_label_area_size(80)
+        .margin_left(8)
+        .margin_right(16)
+        .margin_bottom(4)
+        .x_label_area_size(TIME_LABELS_PX.1)
+        .y_label_area_size(TIME_LABELS_PX.0)
         .build_cartesian_2d(x.0..x.1, 0.0..y_hi)?;
     chart
         .configure_mesh()
         .x_desc(if offset != 0.0 { "time after t0 (s)" } else { "time (s)" })
         .y_desc(format!("residual (N·mm), frame {frame}"))
         .label_style(("sans-serif", LABEL_PX))
-        .axis_desc_style(("sans-serif", LABEL_PX + 1))
+        .axis_desc_style(("sans-serif", LABEL_PX))
         .max_light_lines(0)
         .bold_line_style(GRID)
         .x_labels(10)
@@ -479,10 +567,10 @@ fn residual_panel(area: &Area<'_>, plot: &ContactPlot, data: &PlotData, frame: &
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
+        .background_style(WHITE)
         .border_style(INK)
         .label_font(("sans-serif", LABEL_PX))
-        .margin(8)
+        .margin(5)
         .draw()?;
     Ok(())
 }

@@ -14,6 +14,8 @@ use ftloc_core::pipeline::{ContactLocator, ContactResult, Tapped};
 use ftloc_core::sample::TimedWrench;
 use ftloc_core::{LineOfAction, NoiseModel, Wrench};
 
+use super::plot_mesh::MeshOutline;
+
 /// Most bins of the whole-log envelope: pairs merge beyond it.
 pub const TIMELINE_MAX_BINS: usize = 4096;
 /// Most bins of one contact's wrench and residual envelopes.
@@ -342,6 +344,7 @@ impl PlotCollector {
             spikes: self.spike_counter,
             contacts: self.contacts,
             noise: self.noise,
+            mesh_outline: None,
         }
     }
 }
@@ -360,6 +363,9 @@ pub struct PlotData {
     pub contacts: Vec<ContactPlot>,
     /// The noise model of one sample (for the residuals' expected level).
     pub noise: Option<NoiseModel>,
+    /// With `--tool-mesh`: the mesh's silhouette on each plane, drawn in
+    /// the contact pictures (set after the collection).
+    pub mesh_outline: Option<MeshOutline>,
 }
 
 #[cfg(test)]

@@ -7,6 +7,8 @@ use std::fmt::Write as _;
 
 use ftloc_io::contact_json::LocateJson;
 
+use super::plot_contact::CONTACT_SIZE;
+use super::plot_timeline::TIMELINE_SIZE;
 use crate::cmd::locate::output::contact_rows;
 use crate::text_table::Align;
 
@@ -68,9 +70,11 @@ pub fn page(json: &LocateJson, timeline: &str, contacts: &[String]) -> String {
     let _ = writeln!(
         s,
         "<h2>Timeline</h2>\n<figure><a href=\"{t}\"><img src=\"{t}\" alt=\"force and torque over the whole log\" \
-         width=\"1600\" height=\"900\"></a>\n<figcaption>Force and torque over the whole log (min/max per pixel column), \
+         width=\"{tw}\" height=\"{th}\"></a>\n<figcaption>Force and torque over the whole log (min/max per pixel column), \
          events shaded and numbered (vermillion: flagged), spikes marked, baselines drawn.</figcaption></figure>",
-        t = escape(timeline)
+        t = escape(timeline),
+        tw = TIMELINE_SIZE.0,
+        th = TIMELINE_SIZE.1
     );
     if n > 0 {
         let (columns, rows) = contact_rows(json);
@@ -98,9 +102,11 @@ pub fn page(json: &LocateJson, timeline: &str, contacts: &[String]) -> String {
         let _ = writeln!(
             s,
             "<h2 id=\"contact-{k}\">Contact {k}</h2>\n<figure><a href=\"{f}\"><img src=\"{f}\" alt=\"contact {k}\" \
-             width=\"1600\" height=\"1300\" loading=\"lazy\"></a></figure>",
+             width=\"{cw}\" height=\"{ch}\" loading=\"lazy\"></a></figure>",
             k = i + 1,
-            f = escape(name)
+            f = escape(name),
+            cw = CONTACT_SIZE.0,
+            ch = CONTACT_SIZE.1
         );
     }
     let _ = writeln!(

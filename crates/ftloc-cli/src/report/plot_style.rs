@@ -1,15 +1,13 @@
 //! What the pictures of `ftloc locate --plot` share: the Okabe-Ito palette
 //! (distinguishable with every common colour-vision deficiency), the font
-//! sizes, the min/max envelope drawn per pixel column, and the PNG file
-//! written from an RGB buffer.
-
-use std::fs::File;
-use std::io::BufWriter;
-use std::path::Path;
+//! sizes, the min/max envelope drawn per pixel column, the legend row
+//! (the canvas and the PNG file: [`super::plot_canvas`]).
 
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
+use super::plot_canvas::Canvas;
+pub use super::plot_canvas::{Area, render};
 use super::plot_data::Bin;
 
 /// Okabe-Ito orange: x components.
@@ -43,7 +41,7 @@ pub const CAPTION_PX: u32 = 19;
 pub const LABEL_PX: u32 = 16;
 
 /// A cartesian chart of f64 on both axes.
-pub type Chart<'a, 'b> = ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+pub type Chart<'a, 'b> = ChartContext<'a, Canvas<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// One pixel column of an envelope: its time (s) and the range of the
 /// channel over the bins that fall in it.
@@ -148,18 +146,19 @@ pub enum Mark {
 /// # Errors
 /// A drawing error.
 pub fn legend_row(
-    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    area: &Area<'_>,
     (x, y): (i32, i32),
+    font_px: u32,
     entries: &[(Mark, String)],
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let font = ("sans-serif", LABEL_PX).into_font().color(&INK);
+    let font = ("sans-serif", font_px).into_font().color(&INK);
     let mut width = 0;
     for (_, text) in entries {
         width += 30 + area.estimate_text_size(text, &font)?.0 as i32 + 22;
     }
     area.draw(&Rectangle::new(
         [(x - 8, y - 12), (x + width - 14, y + 12)],
-        WHITE.mix(0.9).filled(),
+        WHITE.filled(),
     ))?;
     area.draw(&Rectangle::new(
         [(x - 8, y - 12), (x + width - 14, y + 12)],
@@ -208,50 +207,6 @@ pub fn union(ranges: impl IntoIterator<Item = (f64, f64)>) -> Option<(f64, f64)>
             None => Some((a, b)),
             Some((lo, hi)) => Some((lo.min(a), hi.max(b))),
         })
-}
-
-/// Writes an RGB buffer of `(width, height)` as a PNG (fast compression:
-/// the pictures are flat colours, which compress well anyway).
-///
-/// # Errors
-/// The file cannot be created or written.
-pub fn write_png(path: &Path, rgb: &[u8], (width, height): (u32, u32)) -> anyhow::Result<()> {
-    let write = || -> Result<(), Box<dyn std::error::Error>> {
-        let file = BufWriter::new(File::create(path)?);
-        let mut encoder = png::Encoder::new(file, width, height);
-        encoder.set_color(png::ColorType::Rgb);
-        encoder.set_depth(png::BitDepth::Eight);
-        // Measured on the pictures: fast + adaptive is as quick as fast +
-        // sub and a third smaller; the default level halves the size again
-        // at three times the encoding time.
-        encoder.set_compression(png::Compression::Fast);
-        encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
-        let mut writer = encoder.write_header()?;
-        writer.write_image_data(rgb)?;
-        writer.finish()?;
-        Ok(())
-    };
-    write().map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))
-}
-
-/// Draws with `draw` on a white `size` canvas and writes it to `path`.
-///
-/// # Errors
-/// A drawing error or a file that cannot be written, naming the file.
-pub fn render(
-    path: &Path,
-    size: (u32, u32),
-    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<(), Box<dyn std::error::Error>>,
-) -> anyhow::Result<()> {
-    super::plots::register_font()?;
-    let mut rgb = vec![255u8; size.0 as usize * size.1 as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
-        draw(&root).map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
-        root.present()
-            .map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
-    }
-    write_png(path, &rgb, size)
 }
 
 /// A number with `sig` significant digits for labels (no exponent for

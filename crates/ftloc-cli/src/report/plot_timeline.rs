@@ -11,8 +11,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::plot_data::{PlotData, channels};
 use super::plot_style::{
-    AXIS_COLOURS, CAPTION_PX, Chart, GRID, INK, LABEL_PX, Mark, SHADE, TITLE_PX, VERMILLION, columns, draw_envelope,
-    legend_row, padded, render, union,
+    AXIS_COLOURS, Area, CAPTION_PX, Chart, GRID, INK, LABEL_PX, Mark, SHADE, TITLE_PX, VERMILLION, columns,
+    draw_envelope, legend_row, padded, render, union,
 };
 
 /// Size of `timeline.png` (pixels).
@@ -109,6 +109,7 @@ pub fn draw_timeline(path: &Path, data: &PlotData, json: &LocateJson) -> anyhow:
         legend_row(
             &header,
             (24, 42 + 18 * sub.len() as i32 + 14),
+            LABEL_PX,
             &[
                 (Mark::Line(INK, 2), "|f|, |m|".into()),
                 (Mark::Line(AXIS_COLOURS[0], 1), "fx, mx".into()),
@@ -171,7 +172,7 @@ fn levels(data: &PlotData) -> Vec<(f64, f64, [f64; 8])> {
 }
 
 fn panel(
-    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    area: &Area<'_>,
     data: &PlotData,
     json: &LocateJson,
     axis: TimeAxis,

@@ -44,8 +44,12 @@ impl MeshArgs {
 }
 
 /// [`apply`] to a whole locate report: its contacts, and the mesh's
-/// warnings first among its warnings (stderr's and the JSON's).
+/// warnings first among its warnings (stderr's and the JSON's); with
+/// `--plot`, the mesh's outline for the contact pictures.
 pub fn apply_to_report(mesh: &LoadedMesh, report: &mut super::LocateReport) {
+    if let Some(plot) = report.plot.as_mut() {
+        plot.mesh_outline = Some(crate::report::plot_mesh::MeshOutline::of(&mesh.mesh));
+    }
     let name = report.json.log.as_ref().map_or(String::new(), |l| l.file.clone());
     let extra = apply(mesh, &report.results, &mut report.json.contacts, &name);
     report.warnings.splice(0..0, mesh.warnings.iter().cloned().chain(extra));
