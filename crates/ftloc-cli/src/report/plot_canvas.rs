@@ -1,10 +1,10 @@
 //! The canvas the pictures of `ftloc locate --plot` are drawn on and the
 //! PNG it is written to, made for drawing a thousand pictures quickly:
 //!
-//! * [`Canvas`], plotters' RGB bitmap backend with a text cache: a string
-//!   is rasterised once per thread for each font, size, colour and
-//!   rotation (the tick labels, axis names and legends repeat from one
-//!   picture to the next) and replayed from its coverage mask; the alpha
+//! * [`Canvas`], plotters' RGB bitmap backend with a text cache: a short
+//!   string is rasterised once per thread for each font, size and colour
+//!   (the tick labels, axis names and legends repeat from one picture to
+//!   the next) and replayed from its coverage mask; the alpha
 //!   of every partly covered pixel (anti-aliased text and lines) is
 //!   quantised to [`ALPHA_LEVELS`] levels, so that the picture has few
 //!   colours and fits a palette;
@@ -35,13 +35,18 @@ use plotters_bitmap::BitMapBackendError;
 /// pixels below half a step are not drawn.
 pub const ALPHA_LEVELS: f64 = 8.0;
 /// Strings kept in a thread's text cache (it is emptied when full).
-const TEXT_CACHE_MAX: usize = 8192;
+const TEXT_CACHE_MAX: usize = 2048;
+/// Longest string cached (characters): the labels, names and legends that
+/// repeat; a caption line is made for one picture and drawn uncached.
+const TEXT_CACHE_MAX_CHARS: usize = 48;
 
-/// A string rasterised once: its layout box and the quantised coverage of
-/// its pixels, relative to the layout origin.
+/// A string rasterised once: its layout box, colour and the quantised
+/// alpha (in [`ALPHA_LEVELS`] steps) of its pixels, relative to the layout
+/// origin.
 struct Raster {
     layout: ((i32, i32), (i32, i32)),
-    pixels: Vec<(i32, i32, BackendColor)>,
+    rgb: (u8, u8, u8),
+    pixels: Vec<(i16, i16, u8)>,
 }
 
 /// What a string's raster depends on.
@@ -90,7 +95,8 @@ impl<'a> Canvas<'a> {
             rgb: colour.rgb,
             alpha_bits: colour.alpha.to_bits(),
         };
-        if let Some(r) = TEXT_CACHE.with(|c| c.borrow().get(&key).cloned()) {
+        let cached = text.chars().count() <= TEXT_CACHE_MAX_CHARS;
+        if cached && let Some(r) = TEXT_CACHE.with(|c| c.borrow().get(&key).cloned()) {
             return Ok(r);
         }
         let layout = style
@@ -99,14 +105,22 @@ impl<'a> Canvas<'a> {
         let mut pixels = Vec::new();
         style
             .draw(text, (0, 0), |x, y, c| {
-                if quantise_alpha(c.alpha) > 0.0 {
-                    pixels.push((x, y, c));
+                let level = (quantise_alpha(c.alpha) * ALPHA_LEVELS) as u8;
+                if level > 0 {
+                    pixels.push((x as i16, y as i16, level));
                 }
                 Ok::<(), std::convert::Infallible>(())
             })
             .map_err(|e| DrawingErrorKind::FontError(Box::new(e)))?
             .map_err(|never| match never {})?;
-        let raster = Rc::new(Raster { layout, pixels });
+        let raster = Rc::new(Raster {
+            layout,
+            rgb: colour.rgb,
+            pixels,
+        });
+        if !cached {
+            return Ok(raster);
+        }
         TEXT_CACHE.with(|c| {
             let mut cache = c.borrow_mut();
             if cache.len() >= TEXT_CACHE_MAX {
@@ -212,8 +226,12 @@ impl DrawingBackend for Canvas<'_> {
         };
         let transform: FontTransform = style.transform();
         let (w, h) = self.get_size();
-        for &(x, y, colour) in &raster.pixels {
-            let (x, y) = transform.transform(x + dx - min_x, y + dy - min_y);
+        for &(x, y, level) in &raster.pixels {
+            let colour = BackendColor {
+                alpha: f64::from(level) / ALPHA_LEVELS,
+                rgb: raster.rgb,
+            };
+            let (x, y) = transform.transform(i32::from(x) + dx - min_x, i32::from(y) + dy - min_y);
             let (x, y) = (pos.0 + x, pos.1 + y);
             if x >= 0 && x < w as i32 && y >= 0 && y < h as i32 {
                 self.draw_pixel((x, y), colour)?;
