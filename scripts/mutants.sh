@@ -7,6 +7,7 @@
 #   scripts/mutants.sh                                   # line, lsq, paper, robust, events/
 #   scripts/mutants.sh crates/ftloc-core/src/line.rs     # one file
 #   MUTANTS_ARGS="--list" scripts/mutants.sh             # list the mutants only
+#   MUTANTS_ARGS="--cargo-arg=--lib" scripts/mutants.sh F # only the unit tests: build and run the lib target only
 #
 # Results: target/mutants/mutants.out/{caught,missed,timeout,unviable}.txt.
 set -euo pipefail
@@ -20,10 +21,16 @@ if [ ${#files[@]} -eq 0 ]; then
   files=(crates/ftloc-core/src/line.rs crates/ftloc-core/src/lsq.rs crates/ftloc-core/src/paper.rs
          crates/ftloc-core/src/robust.rs 'crates/ftloc-core/src/events/*.rs')
 fi
+mkdir -p target # cargo-mutants creates target/mutants but not its parent (a fresh worktree)
 args=()
 for f in "${files[@]}"; do
   args+=(--file "$f")
 done
+# The mutants' builds share one target directory that outlives the run, so
+# that the dependencies are built once, not once per run (cargo-mutants builds
+# each mutant in a fresh copy of the tree; without this it builds its
+# dependencies there first, several minutes on the shared machine).
+export CARGO_TARGET_DIR="${MUTANTS_TARGET_DIR:-$PWD/target/mutants-target}"
 # shellcheck disable=SC2086
 exec cargo mutants --package ftloc-core --test-package ftloc-core --profile mutants \
   --output target/mutants "${args[@]}" ${MUTANTS_ARGS:-}

@@ -68,6 +68,8 @@ pub mod robust;
 pub mod sample;
 pub mod streaming;
 pub mod surface;
+#[cfg(test)]
+mod test_support;
 pub mod wrench;
 
 pub use contact::{ContactFlag, ContactFlags, ContactResult, MeanWrench};

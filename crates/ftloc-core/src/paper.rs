@@ -466,6 +466,7 @@ pub fn pair_covariance(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::{NoiseSampler, Rng, exact_wrenches};
     use approx::assert_relative_eq;
 
     #[test]
@@ -532,5 +533,250 @@ mod tests {
         assert_relative_eq!(estimate.point.unwrap(), p, epsilon = 1e-12);
         assert!(estimate.covariance.unwrap().trace() > 0.0);
         assert!(PaperConfig::new(config.noise).with_pair_stride(0).is_err());
+    }
+
+    #[test]
+    fn the_pair_covariance_describes_the_scatter_of_noisy_pairs() {
+        // One pair and no search: the first-order covariance of its
+        // intersection must describe where the intersections of noisy copies
+        // fall. Over 2000 draws the NEES has mean 3 (sd of the mean
+        // √(6/2000) = 0.055; ±0.3 is 5 sd plus the small linearisation
+        // error) and the scatter's trace is the predicted one (sd of the
+        // ratio ≈ √(2/2000) = 3 %; ±12 %).
+        let noise = NoiseModel::per_axis(Vector3::new(0.02, 0.03, 0.015), Vector3::new(0.002, 0.001, 0.003)).unwrap();
+        let truth = Vector3::new(0.02, -0.03, 0.12);
+        let exact = exact_wrenches(&truth, &[Vector3::new(1.0, 2.0, -9.0), Vector3::new(-6.0, 1.0, -7.0)]);
+        let plane = intersect_pair(&exact[0], &exact[1]).unwrap().unwrap().plane;
+        let covariance = pair_covariance(&exact[0], &exact[1], plane, &noise).expect("a regular pair");
+        assert_relative_eq!(covariance, covariance.transpose(), epsilon = 1e-18);
+        let inverse = covariance.try_inverse().expect("positive definite");
+        let sampler = NoiseSampler::new(&noise);
+        let mut rng = Rng::new(41);
+        let trials = 2000;
+        let (mut nees, mut scatter) = (0.0, Matrix3::zeros());
+        for _ in 0..trials {
+            let ws = sampler.add_all(&mut rng, &exact);
+            let (p, q) = intersect_on_plane(&ws[0], &ws[1], plane).unwrap();
+            let e = 0.5 * (p + q) - truth;
+            nees += e.dot(&(inverse * e));
+            scatter += e * e.transpose();
+        }
+        let nees = nees / trials as f64;
+        let ratio = scatter.trace() / trials as f64 / covariance.trace();
+        assert!((nees - 3.0).abs() < 0.3, "NEES mean {nees}");
+        assert!((ratio - 1.0).abs() < 0.12, "scatter / predicted trace {ratio}");
+    }
+
+    #[test]
+    fn a_degenerate_pair_has_no_covariance() {
+        let noise = NoiseModel::isotropic(0.02, 0.002).unwrap();
+        let p = Vector3::new(0.01, 0.02, 0.2);
+        let f = Vector3::new(1.0, 0.2, -3.0);
+        let parallel = exact_wrenches(&p, &[f, 2.0 * f]);
+        for plane in ProjectionPlane::ALL {
+            assert!(pair_covariance(&parallel[0], &parallel[1], plane, &noise).is_none());
+        }
+    }
+
+    #[test]
+    fn an_unobservable_point_is_not_reported_though_pairs_intersect() {
+        // Forces within 0.4° of each other (spread below the 1° default) and
+        // no noise: every pair intersects at the contact, but the data do not
+        // fix the point, so only the line is reported.
+        let noise = NoiseModel::isotropic(0.01, 0.001).unwrap();
+        let p = Vector3::new(0.02, -0.01, 0.15);
+        let forces: Vec<Vector3<f64>> = (0..6)
+            .map(|k| {
+                let a = (0.2f64 * k as f64 / 5.0).to_radians();
+                Vector3::new(a.sin(), 0.3 * a.sin(), -a.cos()) * 5.0
+            })
+            .collect();
+        let ws = exact_wrenches(&p, &forces);
+        let config = PaperConfig::new(noise);
+        assert!(search(&ws, &config).unwrap().is_some(), "pairs intersect");
+        let e = estimate(&ws, &config).unwrap();
+        assert!(!e.diagnostics.observable);
+        assert!(e.point.is_none() && e.covariance.is_none());
+        assert!(e.line.distance_to(&p) < 1e-6, "the line is still reported");
+        // Spread enough but the point's sd above max_std_m: not reported either.
+        let wide: Vec<Vector3<f64>> = [0.0f64, 10.0, 20.0, 30.0]
+            .iter()
+            .map(|deg| Vector3::new(deg.to_radians().sin(), 0.0, -deg.to_radians().cos()) * 5.0)
+            .collect();
+        let ws = exact_wrenches(&p, &wide);
+        let strict = PaperConfig {
+            observability: lsq::Observability {
+                min_spread_deg: 1.0,
+                max_std_m: 1e-6,
+            },
+            ..config
+        };
+        assert!(estimate(&ws, &config).unwrap().point.is_some());
+        let e = estimate(&ws, &strict).unwrap();
+        assert!(!e.diagnostics.observable && e.point.is_none() && e.covariance.is_none());
+    }
+
+    #[test]
+    fn the_criterion_does_not_depend_on_the_force_scale() {
+        // θ is a difference of slopes: the same for any magnitudes, also
+        // where products of two components would overflow or underflow
+        // (|f| up to 1e150 N, whose square still has a norm).
+        let a = Vector3::new(1.0, 2.0, -3.0);
+        let b = Vector3::new(-2.0, 0.5, -1.0);
+        for plane in ProjectionPlane::ALL {
+            let theta = plane.criterion(&a, &b);
+            assert!(theta > 0.0 && theta.is_finite());
+            for scale in [1e-100, 1e-3, 7.0, 1e100, 1e150] {
+                assert_relative_eq!(plane.criterion(&(scale * a), &(scale * b)), theta, max_relative = 1e-14);
+                assert_relative_eq!(plane.criterion(&a, &(scale * b)), theta, max_relative = 1e-14);
+            }
+        }
+    }
+
+    #[test]
+    fn a_tie_of_criteria_goes_to_the_first_plane() {
+        // f₁ = (1, 1, 1), f₂ = (1, -1, -1): θ_XOY = θ_XOZ = 2, θ_YOZ = 0.
+        let p = Vector3::new(0.01, -0.02, 0.1);
+        let ws = exact_wrenches(&p, &[Vector3::new(1.0, 1.0, 1.0), Vector3::new(1.0, -1.0, -1.0)]);
+        let hit = intersect_pair(&ws[0], &ws[1]).unwrap().unwrap();
+        assert_eq!(hit.plane, ProjectionPlane::Xoy);
+        assert_relative_eq!(hit.theta, 2.0, epsilon = 1e-15);
+        assert_relative_eq!(hit.point, p, epsilon = 1e-12);
+    }
+
+    /// A noisy collision: 30 samples of 3..12 N forces within about 30° of -z.
+    fn noisy_collision(noise: &NoiseModel, seed: u64) -> (Vector3<f64>, Vec<Wrench>) {
+        let truth = Vector3::new(0.03, -0.01, 0.14);
+        let forces: Vec<Vector3<f64>> = (0..30)
+            .map(|k| {
+                let (azimuth, polar) = (2.4 * k as f64, 0.5 * ((k as f64 + 0.5) / 30.0).sqrt());
+                Vector3::new(polar.sin() * azimuth.cos(), polar.sin() * azimuth.sin(), -polar.cos())
+                    * (3.0 + 0.3 * k as f64)
+            })
+            .collect();
+        let mut rng = Rng::new(seed);
+        (
+            truth,
+            NoiseSampler::new(noise).add_all(&mut rng, &exact_wrenches(&truth, &forces)),
+        )
+    }
+
+    #[test]
+    fn the_search_keeps_the_least_score_of_the_sequential_pairs() {
+        let noise = NoiseModel::isotropic(0.05, 0.005).unwrap();
+        let (_, ws) = noisy_collision(&noise, 13);
+        let rms = |sample: &[Wrench], p: &Vector3<f64>| {
+            (sample.iter().map(|w| w.torque_residual(p).norm_squared()).sum::<f64>() / sample.len() as f64).sqrt()
+        };
+        for stride in [1, 3, 7] {
+            for score in [PaperScore::AllSamples, PaperScore::OwnPair] {
+                let config = PaperConfig {
+                    score,
+                    ..PaperConfig::new(noise).with_pair_stride(stride).unwrap()
+                };
+                let best = search(&ws, &config).unwrap().unwrap();
+                assert_eq!(best.second_index, best.first_index + stride);
+                let own = [ws[best.first_index], ws[best.second_index]];
+                let expected = intersect_pair(&own[0], &own[1]).unwrap().unwrap();
+                assert_eq!(best.intersection, expected);
+                // Brute force: no sequential pair scores less.
+                let scored: &[Wrench] = if score == PaperScore::AllSamples { &ws } else { &own };
+                assert_relative_eq!(best.score_nm, rms(scored, &expected.point), max_relative = 1e-12);
+                for i in 0..ws.len() - stride {
+                    let hit = intersect_pair(&ws[i], &ws[i + stride]).unwrap().unwrap();
+                    let pair = [ws[i], ws[i + stride]];
+                    let sample: &[Wrench] = if score == PaperScore::AllSamples { &ws } else { &pair };
+                    assert!(
+                        rms(sample, &hit.point) >= best.score_nm * (1.0 - 1e-12),
+                        "stride {stride} pair {i}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_covariance_is_that_of_least_squares_plus_the_known_offset() {
+        // `H⁻¹ + d dᵀ`, with `H⁻¹` and the diagnostics from the least squares of
+        // the same settings, bias correction included or not.
+        let noise = NoiseModel::isotropic(0.2, 0.01).unwrap();
+        let (_, ws) = noisy_collision(&noise, 17);
+        for bias_correction in [true, false] {
+            let config = PaperConfig {
+                bias_correction,
+                ..PaperConfig::new(noise)
+            };
+            let lsq_config = lsq::LsqConfig {
+                bias_correction,
+                ..lsq::LsqConfig::new(noise)
+            };
+            let reference = lsq::estimate(&ws, &lsq_config).unwrap();
+            let e = estimate(&ws, &config).unwrap();
+            let d = e.point.unwrap() - reference.point.unwrap();
+            assert!(d.norm() > 0.0);
+            assert_relative_eq!(
+                e.covariance.unwrap(),
+                reference.covariance.unwrap() + d * d.transpose(),
+                max_relative = 1e-12
+            );
+            assert_eq!(e.diagnostics.spread_deg, reference.diagnostics.spread_deg);
+        }
+        // The correction changes the reference here (noise of 0.2 N on 3..12 N).
+        let with = estimate(&ws, &PaperConfig::new(noise)).unwrap();
+        let without = estimate(
+            &ws,
+            &PaperConfig {
+                bias_correction: false,
+                ..PaperConfig::new(noise)
+            },
+        )
+        .unwrap();
+        assert!(with.covariance != without.covariance);
+    }
+
+    #[test]
+    fn no_intersecting_pair_reports_only_the_line() {
+        // Forces a, b, a, b with stride 2: each pair is parallel, so the
+        // search has no candidate although least squares fixes the point.
+        let p = Vector3::new(0.02, -0.01, 0.15);
+        let (a, b) = (Vector3::new(1.0, 0.0, -4.0), Vector3::new(-1.0, 2.0, -4.0));
+        let ws = exact_wrenches(&p, &[a, b, 2.0 * a, 0.5 * b]);
+        let config = PaperConfig::new(NoiseModel::isotropic(0.01, 0.001).unwrap())
+            .with_pair_stride(2)
+            .unwrap();
+        assert!(search(&ws, &config).unwrap().is_none());
+        let reference = lsq::estimate(&ws, &config.lsq_config()).unwrap();
+        assert!(reference.point.is_some());
+        let e = estimate(&ws, &config).unwrap();
+        assert!(e.point.is_none() && e.covariance.is_none() && !e.diagnostics.observable);
+        assert_eq!(e.line, reference.line);
+        assert!(e.line.distance_to(&p) < 1e-5);
+    }
+
+    #[test]
+    fn the_diagnostics_are_those_of_the_source_point() {
+        // Residual RMS and chi-square at the searched point (not at the
+        // least-squares point), and the line through it.
+        let noise = NoiseModel::per_axis(Vector3::new(0.05, 0.03, 0.08), Vector3::new(0.004, 0.006, 0.002)).unwrap();
+        let (_, ws) = noisy_collision(&noise, 19);
+        let config = PaperConfig::new(noise);
+        let best = search(&ws, &config).unwrap().unwrap();
+        let e = estimate(&ws, &config).unwrap();
+        let p = e.point.unwrap();
+        assert_eq!(p, best.intersection.point);
+        assert_relative_eq!(e.diagnostics.residual_rms_nm, best.score_nm, max_relative = 1e-9);
+        let weight = noise.residual_covariance(&p).try_inverse().unwrap();
+        let chi_square: f64 = ws
+            .iter()
+            .map(|w| {
+                let r = w.torque_residual(&p);
+                r.dot(&(weight * r))
+            })
+            .sum();
+        assert_relative_eq!(e.diagnostics.chi_square, chi_square, max_relative = 1e-9);
+        assert!(e.line.distance_to(&p) < 1e-12);
+        assert!(e.line.point.dot(&e.line.direction).abs() < 1e-12);
+        let reference = lsq::estimate(&ws, &config.lsq_config()).unwrap();
+        assert!(reference.line.distance_to(&p) > 1e-6, "the two points differ");
     }
 }
