@@ -31,6 +31,9 @@ done
 # each mutant in a fresh copy of the tree; without this it builds its
 # dependencies there first, several minutes on the shared machine).
 export CARGO_TARGET_DIR="${MUTANTS_TARGET_DIR:-$PWD/target/mutants-target}"
+# No debug info in the mutants' builds: most of a mutant's time is building
+# and linking ftloc-core's test binaries, and nobody debugs a mutant.
+export CARGO_PROFILE_MUTANTS_DEBUG=false
 # shellcheck disable=SC2086
 exec cargo mutants --package ftloc-core --test-package ftloc-core --profile mutants \
   --output target/mutants "${args[@]}" ${MUTANTS_ARGS:-}

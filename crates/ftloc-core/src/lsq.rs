@@ -619,3 +619,416 @@ pub fn cramer_rao_bound(
     Ok(h.try_inverse()
         .filter(|_| SymmetricEigen::new(h).eigenvalues.min() > 0.0))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_support::{NoiseSampler, Rng, exact_wrenches};
+    use nalgebra::Matrix6;
+
+    /// Forces of one collision: `n` directions spread over a cone of
+    /// half-angle `half_angle_deg` around -z, magnitudes 4..10 N.
+    fn cone(n: usize, half_angle_deg: f64) -> Vec<Vector3<f64>> {
+        (0..n)
+            .map(|k| {
+                let azimuth = 2.4 * k as f64; // golden-angle-like spiral
+                let polar = half_angle_deg.to_radians() * ((k as f64 + 0.5) / n as f64).sqrt();
+                let magnitude = 4.0 + 6.0 * ((k * 7) % n) as f64 / n as f64;
+                Vector3::new(polar.sin() * azimuth.cos(), polar.sin() * azimuth.sin(), -polar.cos()) * magnitude
+            })
+            .collect()
+    }
+
+    fn noise() -> NoiseModel {
+        NoiseModel::per_axis(Vector3::new(0.05, 0.08, 0.03), Vector3::new(0.004, 0.002, 0.006)).unwrap()
+    }
+
+    #[test]
+    fn invalid_thresholds_are_rejected_naming_the_setting() {
+        let with = |min_spread_deg, max_std_m| LsqConfig {
+            observability: Observability {
+                min_spread_deg,
+                max_std_m,
+            },
+            ..LsqConfig::new(noise())
+        };
+        let moments = WrenchMoments::from_wrenches(&exact_wrenches(&Vector3::new(0.0, 0.0, 0.1), &cone(8, 30.0)));
+        for (config, field) in [
+            (with(-0.5, 0.05), "min_spread_deg"),
+            (with(f64::NAN, 0.05), "min_spread_deg"),
+            (with(f64::INFINITY, 0.05), "min_spread_deg"),
+            (with(180.0, 0.05), "min_spread_deg"),
+            (with(1.0, 0.0), "max_std_m"),
+            (with(1.0, -1.0), "max_std_m"),
+            (with(1.0, f64::NAN), "max_std_m"),
+        ] {
+            for result in [config.validate(), solve(&moments, &config).map(|_| ())] {
+                match result {
+                    Err(CoreError::InvalidConfig { name, .. }) => assert_eq!(name, field),
+                    other => panic!("{field}: {other:?}"),
+                }
+            }
+        }
+        // The bounds themselves: a zero spread and an infinite sd are allowed.
+        for config in [
+            with(0.0, 0.05),
+            with(179.0, 0.05),
+            with(1.0, f64::INFINITY),
+            with(1.0, 1e-9),
+        ] {
+            assert!(config.validate().is_ok(), "{:?}", config.observability);
+        }
+    }
+
+    #[test]
+    fn fewer_than_two_samples_or_no_weight_is_an_error() {
+        let ws = exact_wrenches(&Vector3::new(0.01, 0.0, 0.1), &cone(4, 30.0));
+        let config = LsqConfig::new(noise());
+        let too_few = |m: &WrenchMoments| matches!(solve(m, &config), Err(CoreError::TooFewSamples { needed: 2, .. }));
+        assert!(too_few(&WrenchMoments::new()));
+        assert!(too_few(&WrenchMoments::from_wrenches(&ws[..1])));
+        assert!(solve(&WrenchMoments::from_wrenches(&ws[..2]), &config).is_ok());
+        for weight in [0.0, -1.0, f64::NAN] {
+            let mut m = WrenchMoments::new();
+            for w in &ws {
+                m.push_weighted(w, weight);
+            }
+            assert!(too_few(&m), "weight {weight}");
+        }
+    }
+
+    #[test]
+    fn a_non_finite_or_unused_warm_start_is_ignored() {
+        let truth = Vector3::new(0.02, -0.01, 0.12);
+        let mut rng = Rng::new(5);
+        let ws = NoiseSampler::new(&noise()).add_all(&mut rng, &exact_wrenches(&truth, &cone(30, 25.0)));
+        let moments = WrenchMoments::from_wrenches(&ws);
+        let config = LsqConfig::new(noise());
+        let cold = solve(&moments, &config).unwrap();
+        for start in [Vector3::new(f64::NAN, 0.0, 0.0), Vector3::new(0.0, f64::INFINITY, 0.0)] {
+            let warm = solve_warm(&moments, &config, &start, 0.1).unwrap();
+            assert_eq!(warm.point, cold.point, "start {start}");
+            assert_eq!(warm.covariance, cold.covariance);
+        }
+        // Without GLS passes there is nothing to warm-start: ordinary least squares.
+        let ols = LsqConfig {
+            gls_iterations: 0,
+            ..config
+        };
+        let far = Vector3::new(1.0, 1.0, 1.0);
+        assert_eq!(
+            solve_warm(&moments, &ols, &far, 0.1).unwrap().point,
+            solve(&moments, &ols).unwrap().point
+        );
+    }
+
+    #[test]
+    fn warm_passes_stop_once_a_step_is_below_the_tolerance() {
+        // The documented rule, followed by hand with one pass at a time: a
+        // pass from the previous point, its step measured in the new
+        // covariance's metric √(δᵀ H δ); stop below τ. Starting well away
+        // from the optimum under strongly anisotropic noise (so that the
+        // weights depend on the point) takes several passes.
+        let truth = Vector3::new(0.03, -0.02, 0.15);
+        let noise = NoiseModel::per_axis(Vector3::new(0.4, 0.05, 0.2), Vector3::new(0.001, 0.02, 0.004)).unwrap();
+        let mut rng = Rng::new(9);
+        let ws = NoiseSampler::new(&noise).add_all(&mut rng, &exact_wrenches(&truth, &cone(40, 35.0)));
+        let moments = WrenchMoments::from_wrenches(&ws);
+        let config = LsqConfig {
+            gls_iterations: 12,
+            ..LsqConfig::new(noise)
+        };
+        let one_pass = LsqConfig {
+            gls_iterations: 1,
+            ..config
+        };
+        let full = solve(&moments, &config).unwrap();
+        let start = truth + Vector3::new(0.3, -0.2, 0.25);
+        // Here the steps are about 230, 1.8 and 0.007 sd: each tolerance below
+        // stops after a different pass, or between two of them by its square.
+        for tolerance in [3.0, 0.5, 0.1, 0.001] {
+            let mut point = start;
+            let mut passes = 0;
+            for _ in 0..config.gls_iterations {
+                let next = solve_warm(&moments, &one_pass, &point, f64::INFINITY).unwrap();
+                let information = next.covariance.unwrap().try_inverse().unwrap();
+                let step = next.point.unwrap() - point;
+                point = next.point.unwrap();
+                passes += 1;
+                if step.dot(&(information * step)).sqrt() < tolerance {
+                    break;
+                }
+            }
+            assert!(passes >= 2, "the start is several passes away");
+            let warm = solve_warm(&moments, &config, &start, tolerance).unwrap().point.unwrap();
+            let rel = (warm - point).norm() / point.norm();
+            assert!(
+                rel < 1e-12,
+                "tolerance {tolerance}: {warm} vs by hand {point} ({passes} passes)"
+            );
+            // And the stop is near the fixed point, within a fraction of τ σ.
+            let information = full.covariance.unwrap().try_inverse().unwrap();
+            let off = warm - full.point.unwrap();
+            assert!(
+                off.dot(&(information * off)).sqrt() < tolerance,
+                "tolerance {tolerance}"
+            );
+        }
+    }
+
+    /// The scatter of least-squares points whose data share one baseline
+    /// error `δ ~ N(0, Σ_b/n_b)` (no other noise) against
+    /// [`baseline_covariance`]: `(‖S - C‖_F / ‖C‖_F, C)`. `C` has rank 2
+    /// (nothing moves the point along `Σf`), so it is compared as a matrix,
+    /// not through a NEES; over 1000 draws the sample covariance's relative
+    /// error is about √(2/1000) = 4.5 % per direction.
+    fn baseline_scatter(estimator_noise: &NoiseModel, baseline_noise: &NoiseModel, seed: u64) -> (f64, Matrix3<f64>) {
+        let truth = Vector3::new(0.02, 0.03, 0.14);
+        let exact = exact_wrenches(&truth, &cone(10, 30.0));
+        let config = LsqConfig {
+            bias_correction: false,
+            ..LsqConfig::new(*estimator_noise)
+        };
+        let reference = solve(&WrenchMoments::from_wrenches(&exact), &config).unwrap();
+        let force_sum: Vector3<f64> = exact.iter().map(|w| w.force).sum();
+        let baseline_samples = 40.0;
+        let covariance = baseline_covariance(
+            &truth,
+            &reference.covariance.unwrap(),
+            &force_sum,
+            estimator_noise,
+            baseline_noise,
+            baseline_samples,
+        )
+        .unwrap();
+        let sampler = NoiseSampler::new(&baseline_noise.scaled(1.0 / baseline_samples));
+        let mut rng = Rng::new(seed);
+        let trials = 1000;
+        let mut scatter = Matrix3::zeros();
+        for _ in 0..trials {
+            let delta = sampler.add(&mut rng, &Wrench::default());
+            let shifted: Vec<Wrench> = exact
+                .iter()
+                .map(|w| Wrench::new(w.force - delta.force, w.torque - delta.torque))
+                .collect();
+            let e = solve(&WrenchMoments::from_wrenches(&shifted), &config)
+                .unwrap()
+                .point
+                .unwrap()
+                - truth;
+            scatter += e * e.transpose();
+        }
+        let scatter = scatter / trials as f64;
+        ((scatter - covariance).norm() / covariance.norm(), covariance)
+    }
+
+    #[test]
+    fn the_baseline_covariance_describes_a_shared_baseline_error() {
+        let estimator = noise();
+        let (same, c_same) = baseline_scatter(&estimator, &estimator, 3);
+        assert!(same < 0.15, "same noise: relative error {same}");
+        // A baseline noisier than the samples and shaped differently.
+        let baseline = NoiseModel::per_axis(Vector3::new(0.3, 0.05, 0.1), Vector3::new(0.002, 0.02, 0.01)).unwrap();
+        let (separate, c_separate) = baseline_scatter(&estimator, &baseline, 4);
+        assert!(separate < 0.15, "separate noise: relative error {separate}");
+        assert!(
+            (c_separate - c_same).norm() > 0.5 * c_same.norm(),
+            "the baseline's own noise matters"
+        );
+    }
+
+    #[test]
+    fn no_baseline_covariance_without_baseline_samples_or_weight() {
+        let (p, c, f) = (
+            Vector3::new(0.0, 0.0, 0.1),
+            Matrix3::identity() * 1e-4,
+            Vector3::new(0.0, 0.0, -50.0),
+        );
+        let n = noise();
+        assert!(baseline_covariance(&p, &c, &f, &n, &n, 10.0).is_some());
+        for samples in [0.0, -3.0, f64::NAN, f64::INFINITY] {
+            assert!(baseline_covariance(&p, &c, &f, &n, &n, samples).is_none(), "{samples}");
+        }
+        assert!(baseline_covariance_weighted(&Matrix3::zeros(), &c, &f, 10.0).is_none());
+    }
+
+    #[test]
+    fn at_the_truth_the_covariance_is_the_cramer_rao_bound() {
+        // Noise-free forces: GLS lands on the truth and weighs with Σr(truth)⁻¹,
+        // so its H⁻¹ is the inverse of the information matrix there.
+        let truth = Vector3::new(0.02, -0.03, 0.11);
+        let forces = cone(12, 40.0);
+        let noise = noise();
+        let config = LsqConfig {
+            bias_correction: false,
+            ..LsqConfig::new(noise)
+        };
+        let e = solve(&WrenchMoments::from_wrenches(&exact_wrenches(&truth, &forces)), &config).unwrap();
+        let bound = cramer_rao_bound(&forces, &truth, &noise).unwrap().unwrap();
+        assert!((e.covariance.unwrap() - bound).norm() <= 1e-9 * bound.norm());
+        let information = information_matrix(&forces, &truth, &noise).unwrap();
+        assert!((information * bound - Matrix3::identity()).norm() < 1e-9);
+        // One direction of force: no bound; a non-finite force is an error.
+        let parallel = [forces[0], 2.0 * forces[0], -forces[0]];
+        assert!(cramer_rao_bound(&parallel, &truth, &noise).unwrap().is_none());
+        let nan = [forces[0], Vector3::new(f64::NAN, 0.0, 1.0)];
+        assert!(matches!(
+            cramer_rao_bound(&nan, &truth, &noise),
+            Err(CoreError::NonFinite { .. })
+        ));
+    }
+
+    #[test]
+    fn no_force_gives_no_spread_and_no_point() {
+        // Samples of zero force (a sensor at rest after taring): no
+        // direction at all, so a spread of 0 (not NaN) and only a line.
+        let config = LsqConfig {
+            bias_correction: false,
+            ..LsqConfig::new(noise())
+        };
+        let ws = vec![Wrench::new(Vector3::zeros(), Vector3::new(0.0, 0.0, 0.001)); 5];
+        let e = estimate(&ws, &config).unwrap();
+        assert_eq!(e.diagnostics.spread_deg, 0.0);
+        assert!(!e.diagnostics.observable && e.point.is_none());
+    }
+
+    /// The least-squares estimate written out sample by sample with
+    /// nalgebra's general routines (a compact form of
+    /// `tests/lsq_reference.rs`, here so that the unit tests alone check the
+    /// closed-form algebra): `(point, covariance, spread_deg, chi_square,
+    /// residual_rms_nm, mean_pitch_m, weakest_std_m)`.
+    #[allow(clippy::type_complexity)]
+    fn by_hand(samples: &[(Wrench, f64)], config: &LsqConfig) -> (Vector3<f64>, Matrix3<f64>, f64, f64, f64, f64, f64) {
+        let noise = &config.noise;
+        let n_w: f64 = samples.iter().map(|(_, w)| w).sum();
+        let eiv = if config.bias_correction { n_w } else { 0.0 };
+        let (sf, sfm) = (noise.force_covariance(), noise.cross_covariance());
+        let basis = [skew(&Vector3::x()), skew(&Vector3::y()), skew(&Vector3::z())];
+        let system = |weight: &Matrix3<f64>| {
+            let mut h = Matrix3::zeros();
+            let mut g = Vector3::zeros();
+            for (w, omega) in samples {
+                h += *omega * skew(&w.force).transpose() * weight * skew(&w.force);
+                g += *omega * skew(&w.force).transpose() * weight * w.torque;
+            }
+            for c in 0..3 {
+                for d in 0..3 {
+                    h -= eiv * sf[(c, d)] * basis[c].transpose() * weight * basis[d];
+                }
+                g -= eiv * basis[c].transpose() * weight * sfm.row(c).transpose();
+            }
+            (h, g)
+        };
+        let (geometric, _) = system(&Matrix3::identity());
+        let geo = SymmetricEigen::new(geometric);
+        let ratio = (geo.eigenvalues.min() / geo.eigenvalues.max()).clamp(0.0, 1.0);
+        let spread_deg = 2.0 * ratio.sqrt().asin().to_degrees();
+        let (h, g) = system(&Matrix3::identity());
+        let mut point = -(h.try_inverse().unwrap() * g);
+        let mut h_final = h;
+        for _ in 0..config.gls_iterations {
+            let (h, g) = system(&noise.residual_covariance(&point).try_inverse().unwrap());
+            point = -(h.try_inverse().unwrap() * g);
+            h_final = h;
+        }
+        let weight = noise.residual_covariance(&point).try_inverse().unwrap();
+        let (mut chi_square, mut rss, mut fm, mut ff) = (0.0, 0.0, 0.0, 0.0);
+        for (w, omega) in samples {
+            let r = w.torque_residual(&point);
+            chi_square += omega * r.dot(&(weight * r));
+            rss += omega * r.norm_squared();
+            fm += omega * w.force.dot(&w.torque);
+            ff += omega * w.force.norm_squared();
+        }
+        let covariance = h_final.try_inverse().unwrap();
+        let weakest_std_m = SymmetricEigen::new(h_final).eigenvalues.min().sqrt().recip();
+        (
+            point,
+            covariance,
+            spread_deg,
+            chi_square,
+            (rss / n_w).sqrt(),
+            fm / ff,
+            weakest_std_m,
+        )
+    }
+
+    #[test]
+    fn the_closed_form_matches_the_estimate_written_out_by_hand() {
+        // Correlated force and torque noise, weighted samples, every
+        // combination of bias correction and GLS passes.
+        let l = Matrix6::from_fn(|i, j| match (i, j) {
+            _ if j > i => 0.0,
+            _ if i == j => [0.05, 0.04, 0.06, 0.002, 0.003, 0.0015][i],
+            _ => 0.0003 * ((i * 7 + j * 3) % 5) as f64 - 0.0006,
+        });
+        let noise = NoiseModel::from_covariance(l * l.transpose()).unwrap();
+        let sampler = NoiseSampler::new(&noise);
+        let mut rng = Rng::new(31);
+        let truth = Vector3::new(-0.03, 0.02, 0.16);
+        for (k, (bias_correction, gls_iterations)) in
+            [(true, 3), (false, 3), (true, 0), (false, 1)].into_iter().enumerate()
+        {
+            let ws = sampler.add_all(
+                &mut rng,
+                &exact_wrenches(&truth, &cone(25 + 5 * k, 20.0 + 10.0 * k as f64)),
+            );
+            let samples: Vec<(Wrench, f64)> = ws.iter().map(|w| (*w, 0.5 + rng.uniform())).collect();
+            let mut moments = WrenchMoments::new();
+            for (w, omega) in &samples {
+                moments.push_weighted(w, *omega);
+            }
+            // (Without GLS passes `H⁻¹` is in the units of W = I: no sd limit.)
+            let config = LsqConfig {
+                bias_correction,
+                gls_iterations,
+                observability: Observability {
+                    min_spread_deg: 1.0,
+                    max_std_m: 1.0,
+                },
+                ..LsqConfig::new(noise)
+            };
+            let e = solve(&moments, &config).unwrap();
+            let (point, covariance, spread_deg, chi_square, rms, pitch, weakest) = by_hand(&samples, &config);
+            let case = format!("bias correction {bias_correction}, {gls_iterations} GLS passes");
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-300);
+            assert!(
+                (e.point.unwrap() - point).norm() <= 1e-9 * point.norm(),
+                "{case}: point"
+            );
+            assert!(
+                (e.covariance.unwrap() - covariance).norm() <= 1e-8 * covariance.norm(),
+                "{case}"
+            );
+            let d = &e.diagnostics;
+            assert!(
+                close(d.spread_deg, spread_deg),
+                "{case}: spread {} vs {spread_deg}",
+                d.spread_deg
+            );
+            assert!(
+                close(d.chi_square, chi_square),
+                "{case}: chi-square {} vs {chi_square}",
+                d.chi_square
+            );
+            assert!(close(d.residual_rms_nm, rms), "{case}: rms");
+            assert!(close(d.mean_pitch_m, pitch), "{case}: pitch");
+            assert!(close(d.weakest_std_m, weakest), "{case}: weakest sd");
+            assert!(close(d.min_information, weakest.powi(-2)), "{case}: information");
+            let n_w: f64 = samples.iter().map(|(_, w)| w).sum();
+            assert!(close(d.dof, 3.0 * n_w - 3.0) && d.samples == samples.len(), "{case}");
+            let weakest_direction = SymmetricEigen::new(covariance.try_inverse().unwrap());
+            let i_min = weakest_direction.eigenvalues.imin();
+            assert!(
+                d.weakest_direction
+                    .dot(&weakest_direction.eigenvectors.column(i_min))
+                    .abs()
+                    > 1.0 - 1e-9
+            );
+            // The line: through the point, along the mean force.
+            assert!(e.line.distance_to(&point) <= 1e-9 * point.norm());
+            assert!(e.line.direction.dot(&moments.force_sum()) > 0.0);
+            assert!(e.line.point.dot(&e.line.direction).abs() < 1e-12);
+        }
+    }
+}

@@ -653,6 +653,147 @@ fn sandwich_covariance(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::{NoiseSampler, Rng, exact_wrenches};
+
+    /// `n` forces of 4..10 N spread over a cone of half-angle
+    /// `half_angle_deg` around -z.
+    fn cone(n: usize, half_angle_deg: f64) -> Vec<Vector3<f64>> {
+        (0..n)
+            .map(|k| {
+                let azimuth = 2.4 * k as f64;
+                let polar = half_angle_deg.to_radians() * ((k as f64 + 0.5) / n as f64).sqrt();
+                let magnitude = 4.0 + 6.0 * ((k * 7) % n) as f64 / n as f64;
+                Vector3::new(polar.sin() * azimuth.cos(), polar.sin() * azimuth.sin(), -polar.cos()) * magnitude
+            })
+            .collect()
+    }
+
+    const TRUTH: Vector3<f64> = Vector3::new(0.02, -0.01, 0.13);
+
+    #[test]
+    fn the_covariance_follows_the_residuals_not_the_noise_model() {
+        // A noise model that overstates the noise (sd ×2) makes the model
+        // covariance H⁻¹ 4× too large; the sandwich takes its scale from the
+        // residuals, so it is the same as under the true model and about a
+        // quarter of H⁻¹ (the residual scale of 40 samples has a relative sd
+        // of about √(2/117) = 13 %; 0.25 ± 0.1 is 3 sd).
+        let true_noise =
+            NoiseModel::per_axis(Vector3::new(0.03, 0.05, 0.04), Vector3::new(0.002, 0.003, 0.001)).unwrap();
+        let config = |noise: NoiseModel| RobustConfig {
+            lsq: lsq::LsqConfig {
+                bias_correction: false,
+                ..lsq::LsqConfig::new(noise)
+            },
+            ..RobustConfig::new(noise)
+        };
+        let mut rng = Rng::new(21);
+        let ws = NoiseSampler::new(&true_noise).add_all(&mut rng, &exact_wrenches(&TRUTH, &cone(40, 30.0)));
+        let overstated = config(true_noise.scaled(4.0));
+        let r = estimate(&ws, &overstated).unwrap();
+        assert!(r.weights.iter().all(|w| *w == 1.0), "clean data: every sample kept");
+        let covariance = r.estimate.covariance.unwrap();
+        let honest = estimate(&ws, &config(true_noise)).unwrap().estimate.covariance.unwrap();
+        assert!((covariance - honest).norm() <= 1e-6 * honest.norm());
+        let model = lsq::estimate(&ws, &overstated.lsq).unwrap().covariance.unwrap();
+        let ratio = covariance.trace() / model.trace();
+        assert!((ratio - 0.25).abs() < 0.1, "sandwich / model covariance {ratio}");
+        assert!(SymmetricEigen::new(covariance).eigenvalues.min() > 0.0);
+    }
+
+    #[test]
+    fn the_weakest_direction_and_max_std_come_from_the_reported_covariance() {
+        // The noise model understates the noise (true sd ×2): the sandwich sd
+        // is about twice the model's. With `max_std_m` between the two the
+        // robust point is not reported, though least squares (model
+        // covariance) reports it.
+        let model_noise = NoiseModel::isotropic(0.02, 0.002).unwrap();
+        let sampler = NoiseSampler::new(&model_noise.scaled(4.0));
+        let mut rng = Rng::new(23);
+        let ws = sampler.add_all(&mut rng, &exact_wrenches(&TRUTH, &cone(60, 8.0)));
+        let open = RobustConfig {
+            lsq: lsq::LsqConfig {
+                observability: lsq::Observability {
+                    min_spread_deg: 1.0,
+                    max_std_m: 1.0,
+                },
+                ..lsq::LsqConfig::new(model_noise)
+            },
+            ..RobustConfig::new(model_noise)
+        };
+        let r = estimate(&ws, &open).unwrap();
+        let covariance = r.estimate.covariance.unwrap();
+        let eigen = SymmetricEigen::new(covariance);
+        let largest = eigen.eigenvalues.max();
+        let d = &r.estimate.diagnostics;
+        assert!((d.weakest_std_m - largest.sqrt()).abs() <= 1e-9 * largest.sqrt());
+        assert!((d.min_information - 1.0 / largest).abs() <= 1e-9 / largest);
+        assert!((covariance * d.weakest_direction - largest * d.weakest_direction).norm() <= 1e-6 * largest);
+        assert!(d.weakest_direction.z.abs() > 0.9, "along the narrow cone's axis");
+        let model_std = lsq::estimate(&ws, &open.lsq).unwrap().diagnostics.weakest_std_m;
+        assert!(
+            d.weakest_std_m > 1.6 * model_std,
+            "{} vs model {model_std}",
+            d.weakest_std_m
+        );
+        let between = 1.3 * model_std;
+        let strict = RobustConfig {
+            lsq: lsq::LsqConfig {
+                observability: lsq::Observability {
+                    min_spread_deg: 1.0,
+                    max_std_m: between,
+                },
+                ..open.lsq
+            },
+            ..open
+        };
+        assert!(lsq::estimate(&ws, &strict.lsq).unwrap().point.is_some());
+        let r = estimate(&ws, &strict).unwrap();
+        assert!(r.estimate.point.is_none() && r.estimate.covariance.is_none());
+        assert!(!r.estimate.diagnostics.observable);
+    }
+
+    #[test]
+    fn the_pitch_gate_rejects_moderate_torsion_that_the_residual_keeps() {
+        // Torsion of √12 sd of the pitch (h²/var(h) = 12 > 10.83) on every
+        // fifth sample: mostly inside the inlier refit's radius (d² ≤ 25),
+        // so only the pitch gate drops all of them.
+        let noise = NoiseModel::isotropic(0.02, 0.001).unwrap();
+        let sampler = NoiseSampler::new(&noise);
+        let mut rng = Rng::new(25);
+        let mut ws = sampler.add_all(&mut rng, &exact_wrenches(&TRUTH, &cone(50, 25.0)));
+        for w in ws.iter_mut().step_by(5) {
+            let (f, m) = (w.force, w.torque);
+            let f2 = f.norm_squared();
+            let var = (m.dot(&(noise.force_covariance() * m)) + f.dot(&(noise.torque_covariance() * f))) / (f2 * f2);
+            let h = f.dot(&m) / f2;
+            w.torque += f * (12f64.sqrt() * var.sqrt() - h);
+            assert!((pitch_statistic(w, &noise) - 12.0).abs() < 0.5);
+        }
+        let gated = estimate(&ws, &RobustConfig::new(noise)).unwrap();
+        let ungated = estimate(
+            &ws,
+            &RobustConfig {
+                pitch_chi2: None,
+                ..RobustConfig::new(noise)
+            },
+        )
+        .unwrap();
+        let torsion = |r: &RobustEstimate| r.weights.iter().step_by(5).filter(|w| **w > 0.0).count();
+        assert_eq!(torsion(&gated), 0, "{:?}", gated.weights);
+        assert!(
+            torsion(&ungated) >= 7,
+            "without the gate the residual keeps them: {:?}",
+            ungated.weights
+        );
+        assert!(gated.estimate.point.is_some());
+        // Every sample twisted: the gate is skipped rather than leaving nothing.
+        let mut twisted = ws.clone();
+        for w in twisted.iter_mut() {
+            w.torque += w.force * 0.01;
+        }
+        let r = estimate(&twisted, &RobustConfig::new(noise)).unwrap();
+        assert!(r.weights.iter().any(|w| *w > 0.0));
+    }
 
     #[test]
     fn weights_follow_their_loss() {
