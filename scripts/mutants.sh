@@ -26,6 +26,31 @@ args=()
 for f in "${files[@]}"; do
   args+=(--file "$f")
 done
+# Mutants that cannot change behaviour (docs/testing.md, "Equivalent
+# mutants"), left out so that the score counts only real gaps:
+exclude=(
+  # The fast path of the 3x3 inverse: its result is the exact adjugate
+  # inverse, and when it declines, the eigen path returns the same inverse.
+  # `None` always declines; `==` makes the predicate false except at exact
+  # floating-point coincidences (e1 = 0 or e2 = 0 with the other invariants
+  # positive is impossible for a symmetric matrix; e3 = 0 fails the ratio
+  # test); `>=` differs only at those equalities.
+  'replace NormalSystem::certain_inverse -> Option<Matrix3<f64>> with None'
+  'replace > with == in NormalSystem::certain_inverse'
+  'replace > with >= in NormalSystem::certain_inverse'
+  # The eigen floor `λmin > 1e-14 λmax && λmax > 0`: `>=` differs only at
+  # exact equality (and λmax = 0 forces λmin = 0).
+  'replace > with >= in NormalSystem::solve_full'
+  # `inverse` runs only for an observable estimate, whose solve_full on the
+  # same system already required λmin > 1e-14 λmax > 0.
+  'replace \|\| with && in NormalSystem::inverse'
+  # The cold GLS passes stop once the point moves < 1e-13 m; without that
+  # check the remaining passes stay at the fixed point (performance only).
+  'delete match arm \(Some\(x\), Some\(y\), None\) in solve_impl'
+)
+for re in "${exclude[@]}"; do
+  args+=(--exclude-re "$re")
+done
 # The mutants' builds share one target directory that outlives the run, so
 # that the dependencies are built once, not once per run (cargo-mutants builds
 # each mutant in a fresh copy of the tree; without this it builds its

@@ -850,6 +850,11 @@ mod tests {
             assert!(baseline_covariance(&p, &c, &f, &n, &n, samples).is_none(), "{samples}");
         }
         assert!(baseline_covariance_weighted(&Matrix3::zeros(), &c, &f, 10.0).is_none());
+        let w = symmetric_inverse(&residual_covariance(&n, &p)).unwrap();
+        assert!(baseline_covariance_weighted(&w, &c, &f, 10.0).is_some());
+        for samples in [0.0, -3.0, f64::NAN, f64::INFINITY] {
+            assert!(baseline_covariance_weighted(&w, &c, &f, samples).is_none(), "{samples}");
+        }
     }
 
     #[test]
@@ -889,6 +894,7 @@ mod tests {
         let ws = vec![Wrench::new(Vector3::zeros(), Vector3::new(0.0, 0.0, 0.001)); 5];
         let e = estimate(&ws, &config).unwrap();
         assert_eq!(e.diagnostics.spread_deg, 0.0);
+        assert_eq!(e.diagnostics.mean_pitch_m, 0.0);
         assert!(!e.diagnostics.observable && e.point.is_none());
     }
 
@@ -956,23 +962,36 @@ mod tests {
     #[test]
     fn the_closed_form_matches_the_estimate_written_out_by_hand() {
         // Correlated force and torque noise, weighted samples, every
-        // combination of bias correction and GLS passes.
+        // combination of bias correction and GLS passes, forces and noise
+        // scaled together from 0.01 to 100 (the normal matrix of W = I
+        // from about 0.1 to 1e7).
         let l = Matrix6::from_fn(|i, j| match (i, j) {
             _ if j > i => 0.0,
             _ if i == j => [0.05, 0.04, 0.06, 0.002, 0.003, 0.0015][i],
             _ => 0.0003 * ((i * 7 + j * 3) % 5) as f64 - 0.0006,
         });
-        let noise = NoiseModel::from_covariance(l * l.transpose()).unwrap();
-        let sampler = NoiseSampler::new(&noise);
         let mut rng = Rng::new(31);
         let truth = Vector3::new(-0.03, 0.02, 0.16);
-        for (k, (bias_correction, gls_iterations)) in
-            [(true, 3), (false, 3), (true, 0), (false, 1)].into_iter().enumerate()
+        for (k, (bias_correction, gls_iterations, scale)) in [
+            (true, 3, 1.0),
+            (false, 3, 1.0),
+            (true, 0, 1.0),
+            (false, 1, 1.0),
+            (true, 0, 0.01),
+            (false, 0, 100.0),
+            (true, 2, 0.01),
+            (true, 1, 100.0),
+        ]
+        .into_iter()
+        .enumerate()
         {
-            let ws = sampler.add_all(
-                &mut rng,
-                &exact_wrenches(&truth, &cone(25 + 5 * k, 20.0 + 10.0 * k as f64)),
-            );
+            let noise = NoiseModel::from_covariance(l * l.transpose() * (scale * scale)).unwrap();
+            let sampler = NoiseSampler::new(&noise);
+            let forces: Vec<Vector3<f64>> = cone(25 + 5 * (k % 4), 20.0 + 10.0 * (k % 4) as f64)
+                .iter()
+                .map(|f| f * scale)
+                .collect();
+            let ws = sampler.add_all(&mut rng, &exact_wrenches(&truth, &forces));
             let samples: Vec<(Wrench, f64)> = ws.iter().map(|w| (*w, 0.5 + rng.uniform())).collect();
             let mut moments = WrenchMoments::new();
             for (w, omega) in &samples {
@@ -984,13 +1003,13 @@ mod tests {
                 gls_iterations,
                 observability: Observability {
                     min_spread_deg: 1.0,
-                    max_std_m: 1.0,
+                    max_std_m: f64::INFINITY,
                 },
                 ..LsqConfig::new(noise)
             };
             let e = solve(&moments, &config).unwrap();
             let (point, covariance, spread_deg, chi_square, rms, pitch, weakest) = by_hand(&samples, &config);
-            let case = format!("bias correction {bias_correction}, {gls_iterations} GLS passes");
+            let case = format!("bias correction {bias_correction}, {gls_iterations} GLS passes, scale {scale}");
             let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-300);
             assert!(
                 (e.point.unwrap() - point).norm() <= 1e-9 * point.norm(),
@@ -1029,6 +1048,123 @@ mod tests {
             assert!(e.line.distance_to(&point) <= 1e-9 * point.norm());
             assert!(e.line.direction.dot(&moments.force_sum()) > 0.0);
             assert!(e.line.point.dot(&e.line.direction).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn an_indefinite_normal_matrix_gives_no_point() {
+        // Noise only (a sensor at rest): the bias correction removes about
+        // all of Σ f fᵀ, so the corrected normal matrix of W = I is
+        // indefinite about as often as not, with one or two negative
+        // eigenvalues. With no spread threshold the solve itself must then
+        // refuse a point (H is not positive definite), whatever the signs
+        // of its invariants.
+        let noise = noise();
+        let sampler = NoiseSampler::new(&noise);
+        let config = LsqConfig {
+            gls_iterations: 0,
+            observability: Observability {
+                min_spread_deg: 0.0,
+                max_std_m: f64::INFINITY,
+            },
+            ..LsqConfig::new(noise)
+        };
+        let mut rng = Rng::new(37);
+        let mut seen = [0usize; 3];
+        for _ in 0..400 {
+            let ws = sampler.add_all(&mut rng, &vec![Wrench::default(); 20]);
+            let moments = WrenchMoments::from_wrenches(&ws);
+            let n = moments.weight_sum();
+            let a = moments.force_force() - n * noise.force_covariance();
+            let h = a.trace() * Matrix3::identity() - a;
+            let negative = SymmetricEigen::new(h).eigenvalues.iter().filter(|l| **l <= 0.0).count();
+            seen[negative.min(2)] += 1;
+            let e = solve(&moments, &config).unwrap();
+            if negative > 0 {
+                assert!(
+                    e.point.is_none() && e.covariance.is_none(),
+                    "{negative} eigenvalues <= 0"
+                );
+            }
+        }
+        assert!(seen[1] > 0 && seen[2] > 0, "both kinds of indefinite matrix: {seen:?}");
+    }
+
+    #[test]
+    fn a_badly_conditioned_but_definite_system_is_still_solved() {
+        // Noise-free forces within θ ≈ 1e-7 rad of each other: λmin/λmax of
+        // H is a few 1e-14, above the solver's 1e-14 floor, so the point is
+        // solved (to cond(H)·ε·|p| ≈ 1e-3 m); no spread threshold. Closer
+        // forces (ratio below 1e-15) give none.
+        let truth = Vector3::new(0.03, -0.02, 0.15);
+        let config = LsqConfig {
+            bias_correction: false,
+            gls_iterations: 0,
+            observability: Observability {
+                min_spread_deg: 0.0,
+                max_std_m: f64::INFINITY,
+            },
+            ..LsqConfig::new(noise())
+        };
+        let (mut solved, mut singular) = (0, 0);
+        for k in 0..110 {
+            let theta = 1e-10 * 1.1f64.powi(k);
+            let forces = [
+                Vector3::new(0.0, 0.0, -5.0),
+                Vector3::new(theta.sin(), 0.0, -theta.cos()) * 5.0,
+                Vector3::new(0.0, theta.sin(), -theta.cos()) * 6.0,
+            ];
+            let h: Matrix3<f64> = forces.iter().map(|f| skew(f).transpose() * skew(f)).sum();
+            let eigen = SymmetricEigen::new(h);
+            let ratio = eigen.eigenvalues.min() / eigen.eigenvalues.max();
+            if ratio < 1e-15 {
+                // Below the floor (numerically singular): no point.
+                let e = solve(&WrenchMoments::from_wrenches(&exact_wrenches(&truth, &forces)), &config).unwrap();
+                assert!(e.point.is_none(), "θ {theta}: ratio {ratio}");
+                singular += 1;
+            }
+            if !(2e-14..5e-14).contains(&ratio) {
+                continue;
+            }
+            let e = solve(&WrenchMoments::from_wrenches(&exact_wrenches(&truth, &forces)), &config).unwrap();
+            let point = e.point.unwrap_or_else(|| panic!("θ {theta}: ratio {ratio}"));
+            assert!((point - truth).norm() < 0.02, "θ {theta}: {point}");
+            // Its covariance (W = I units) is H⁻¹: eigenvalues 1/λ(H), to the
+            // relative accuracy cond(H)·ε ≈ 1e-2 of the weakest.
+            let covariance = SymmetricEigen::new(e.covariance.unwrap()).eigenvalues;
+            let mut expected: Vec<f64> = eigen.eigenvalues.iter().map(|l| 1.0 / l).collect();
+            let mut got: Vec<f64> = covariance.iter().copied().collect();
+            expected.sort_by(f64::total_cmp);
+            got.sort_by(f64::total_cmp);
+            for (g, x) in got.iter().zip(&expected) {
+                assert!((g - x).abs() <= 0.05 * x, "θ {theta}: {got:?} vs {expected:?}");
+            }
+            solved += 1;
+        }
+        assert!(solved > 0 && singular > 0, "{solved} solved, {singular} singular");
+    }
+
+    #[test]
+    fn parallel_forces_along_any_axis_give_the_line_through_the_contact() {
+        // Not observable, so only the line: it must pass through the
+        // contact whichever axis the forces follow (noise-free data: no
+        // bias correction).
+        let truth = Vector3::new(0.03, -0.02, 0.15);
+        let config = LsqConfig {
+            bias_correction: false,
+            ..LsqConfig::new(noise())
+        };
+        for axis in [
+            Vector3::x(),
+            Vector3::y(),
+            Vector3::z(),
+            Vector3::new(1.0, 1.0, -1.0).normalize(),
+        ] {
+            let forces = [axis * 3.0, axis * 5.0, axis * -2.0, axis * 8.0];
+            let e = solve(&WrenchMoments::from_wrenches(&exact_wrenches(&truth, &forces)), &config).unwrap();
+            assert!(e.point.is_none());
+            assert!(e.line.distance_to(&truth) < 1e-6, "axis {axis}: {:?}", e.line);
+            assert!(e.line.direction.cross(&axis).norm() < 1e-9);
         }
     }
 }

@@ -796,6 +796,37 @@ mod tests {
     }
 
     #[test]
+    fn huber_irls_leaves_a_start_on_the_minority_contact() {
+        // A third of the samples come from a second contact 1 cm away (a
+        // structured minority, below the 50 % breakdown). In this seeded
+        // scene RANSAC's best pair lies on the minority; the Huber IRLS
+        // passes move the point back to the majority before the inlier
+        // refit, which on its own would keep the minority's samples.
+        let noise = NoiseModel::isotropic(0.05, 0.003).unwrap();
+        let sampler = NoiseSampler::new(&noise);
+        let mut rng = Rng::new(1070);
+        let mut ws = sampler.add_all(&mut rng, &exact_wrenches(&TRUTH, &cone(30, 25.0)));
+        let other = TRUTH + Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 0.01;
+        for w in ws.iter_mut().skip(1).step_by(3) {
+            *w = sampler.add(&mut rng, &Wrench::from_point_force(&other, &w.force));
+        }
+        let config = RobustConfig {
+            loss: RobustLoss::Huber { k: 1.345 },
+            ..RobustConfig::new(noise)
+        };
+        let candidates: Vec<usize> = (0..ws.len()).collect();
+        let start = ransac(&ws, &candidates, &config).unwrap();
+        assert!(
+            (start - other).norm() < 0.2 * (start - TRUTH).norm(),
+            "RANSAC starts on the minority"
+        );
+        let r = estimate(&ws, &config).unwrap();
+        // Within the χ²(3) 0.999 quantile of the majority contact.
+        let nees = r.estimate.nees(&TRUTH).unwrap();
+        assert!(nees < 16.27, "NEES {nees} at the majority contact");
+    }
+
+    #[test]
     fn weights_follow_their_loss() {
         let huber = RobustLoss::Huber { k: 2.0 };
         assert_eq!(huber.weight(1.0), 1.0);
