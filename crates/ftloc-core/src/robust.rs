@@ -691,6 +691,11 @@ mod tests {
         let overstated = config(true_noise.scaled(4.0));
         let r = estimate(&ws, &overstated).unwrap();
         assert!(r.weights.iter().all(|w| *w == 1.0), "clean data: every sample kept");
+        assert_eq!(
+            (r.inliers, r.outlier_fraction),
+            (40, 0.0),
+            "all inside the gate at half their sd"
+        );
         let covariance = r.estimate.covariance.unwrap();
         let honest = estimate(&ws, &config(true_noise)).unwrap().estimate.covariance.unwrap();
         assert!((covariance - honest).norm() <= 1e-6 * honest.norm());
@@ -729,13 +734,20 @@ mod tests {
         assert!((d.min_information - 1.0 / largest).abs() <= 1e-9 / largest);
         assert!((covariance * d.weakest_direction - largest * d.weakest_direction).norm() <= 1e-6 * largest);
         assert!(d.weakest_direction.z.abs() > 0.9, "along the narrow cone's axis");
-        let model_std = lsq::estimate(&ws, &open.lsq).unwrap().diagnostics.weakest_std_m;
+        // The model sd of the final refit's own samples.
+        let kept: Vec<Wrench> = ws
+            .iter()
+            .zip(&r.weights)
+            .filter(|(_, w)| **w > 0.0)
+            .map(|(w, _)| *w)
+            .collect();
+        let model_std = lsq::estimate(&kept, &open.lsq).unwrap().diagnostics.weakest_std_m;
         assert!(
             d.weakest_std_m > 1.6 * model_std,
             "{} vs model {model_std}",
             d.weakest_std_m
         );
-        let between = 1.3 * model_std;
+        let between = (model_std * d.weakest_std_m).sqrt();
         let strict = RobustConfig {
             lsq: lsq::LsqConfig {
                 observability: lsq::Observability {
@@ -824,6 +836,50 @@ mod tests {
         // Within the χ²(3) 0.999 quantile of the majority contact.
         let nees = r.estimate.nees(&TRUTH).unwrap();
         assert!(nees < 16.27, "NEES {nees} at the majority contact");
+    }
+
+    #[test]
+    fn out_of_range_settings_are_rejected() {
+        let noise = NoiseModel::isotropic(0.01, 0.001).unwrap();
+        let base = RobustConfig::new(noise);
+        let bad = [
+            RobustConfig {
+                min_pair_angle_deg: 95.0,
+                ..base
+            },
+            RobustConfig {
+                inlier_chi2: -1.0,
+                ..base
+            },
+            RobustConfig {
+                inlier_chi2: 0.0,
+                ..base
+            },
+            RobustConfig {
+                loss: RobustLoss::Tukey { c: -2.0 },
+                ..base
+            },
+            RobustConfig {
+                pitch_chi2: Some(0.0),
+                ..base
+            },
+            RobustConfig {
+                pitch_chi2: Some(-1.0),
+                ..base
+            },
+        ];
+        for config in bad {
+            assert!(
+                matches!(config.validate(), Err(CoreError::InvalidConfig { .. })),
+                "{config:?}"
+            );
+        }
+        let good = RobustConfig {
+            min_pair_angle_deg: 0.0,
+            pitch_chi2: None,
+            ..base
+        };
+        assert!(good.validate().is_ok());
     }
 
     #[test]
