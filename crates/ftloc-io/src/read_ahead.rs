@@ -281,7 +281,10 @@ mod tests {
         text
     }
 
-    fn both(text: &str) -> (Vec<(Result<Sample, String>, u64)>, Vec<(Result<Sample, String>, u64)>) {
+    /// The items of a stream, errors as text, with their positions.
+    type Stream = Vec<(Result<Sample, String>, u64)>;
+
+    fn both(text: &str) -> (Stream, Stream) {
         let options = CsvOptions::default();
         let mut direct = CsvLogReader::from_reader("a.csv", std::io::Cursor::new(text.to_owned()), &options).unwrap();
         let mut expected = Vec::new();

@@ -165,18 +165,18 @@ impl FitThread {
         })
     }
 
-    /// Queues a job; gives it back when the thread is gone.
-    pub fn send(&mut self, job: CloseJob) -> std::result::Result<(), CloseJob> {
+    /// Queues a job; gives it back (`Some`) when the thread is gone.
+    pub fn send(&mut self, job: CloseJob) -> Option<CloseJob> {
         let t_start = job.buffer.t_start;
         let Some(jobs) = &self.jobs else {
-            return Err(job);
+            return Some(job);
         };
         match jobs.send(job) {
             Ok(()) => {
                 self.in_flight.push_back(t_start);
-                Ok(())
+                None
             }
-            Err(std::sync::mpsc::SendError(job)) => Err(job),
+            Err(std::sync::mpsc::SendError(job)) => Some(job),
         }
     }
 

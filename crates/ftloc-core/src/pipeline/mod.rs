@@ -683,9 +683,9 @@ impl ContactLocator {
         };
         let job = match &mut self.fits {
             Some(fits) => match fits.send(job) {
-                Ok(()) => return Ok(()),
+                None => return Ok(()),
                 // The thread is gone: fit here.
-                Err(job) => job,
+                Some(job) => job,
             },
             None => job,
         };
