@@ -138,8 +138,9 @@ def test_warnings_are_in_the_result_and_issued(cli, press):
 
 def test_the_gil_is_released_during_a_long_locate(press):
     arrays = ftloc.read_log(press / "wrench.csv")
-    # Forty copies of the log, one after the other: about 4 minutes at 1 kHz.
-    reps = 40
+    # 160 copies of the log, one after the other: about 16 minutes at 1 kHz
+    # (the call must last long enough to see the other thread run in it).
+    reps = 160
     span = arrays["t"][-1] - arrays["t"][0] + 0.001
     t = np.concatenate([arrays["t"] + k * span for k in range(reps)])
     wrench = np.tile(arrays["wrench"], (reps, 1))
