@@ -292,6 +292,33 @@ impl ColourTable {
     }
 }
 
+/// Pixels turned into palette ids, with the count of each colour (a run
+/// of the last colour counted when it ends).
+struct Runs {
+    ids: Vec<u16>,
+    counts: Vec<u32>,
+    last_colour: u32,
+    last_id: u16,
+    run: u32,
+}
+
+impl Runs {
+    /// One RGB pixel; `None` when the table is full.
+    #[inline]
+    fn pixel(&mut self, px: &[u8], table: &mut ColourTable) -> Option<()> {
+        let colour = u32::from(px[0]) << 16 | u32::from(px[1]) << 8 | u32::from(px[2]);
+        if colour != self.last_colour {
+            self.counts[usize::from(self.last_id)] += self.run;
+            self.run = 0;
+            self.last_id = table.id(colour)?;
+            self.last_colour = colour;
+        }
+        self.run += 1;
+        self.ids.push(self.last_id);
+        Some(())
+    }
+}
+
 fn unpack(colour: u32) -> [u8; 3] {
     [(colour >> 16) as u8, (colour >> 8) as u8, colour as u8]
 }
@@ -303,45 +330,40 @@ fn unpack(colour: u32) -> [u8; 3] {
 /// in the palette colour nearest to it.
 fn palette(rgb: &[u8]) -> Option<(Vec<u8>, Vec<u8>)> {
     let mut table = ColourTable::new();
-    let mut ids: Vec<u16> = Vec::with_capacity(rgb.len() / 3);
-    let mut counts = vec![0u32; MAX_COLOURS];
-    let (mut last_colour, mut last_id, mut run) = (ColourTable::EMPTY, 0u16, 0u32);
+    let mut runs = Runs {
+        ids: Vec::with_capacity(rgb.len() / 3),
+        counts: vec![0u32; MAX_COLOURS],
+        last_colour: ColourTable::EMPTY,
+        last_id: 0,
+        run: 0,
+    };
     // Four pixels at a time when they repeat the last colour (the white
     // and the shaded areas), else one by one.
     let mut four_last = [0u8; 12];
     let blocks = rgb.chunks_exact(12);
     let rest = blocks.remainder();
     for block in blocks {
-        if last_colour != ColourTable::EMPTY && *block == four_last {
-            run += 4;
-            ids.extend_from_slice(&[last_id; 4]);
+        if runs.last_colour != ColourTable::EMPTY && *block == four_last {
+            runs.run += 4;
+            runs.ids.extend_from_slice(&[runs.last_id; 4]);
             continue;
         }
         for px in block.chunks_exact(3) {
-            let colour = u32::from(px[0]) << 16 | u32::from(px[1]) << 8 | u32::from(px[2]);
-            if colour != last_colour {
-                counts[usize::from(last_id)] += run;
-                run = 0;
-                last_id = table.id(colour)?;
-                last_colour = colour;
-            }
-            run += 1;
-            ids.push(last_id);
+            runs.pixel(px, &mut table)?;
         }
-        let [r, g, b] = unpack(last_colour);
+        let [r, g, b] = unpack(runs.last_colour);
         four_last = [r, g, b, r, g, b, r, g, b, r, g, b];
     }
     for px in rest.chunks_exact(3) {
-        let colour = u32::from(px[0]) << 16 | u32::from(px[1]) << 8 | u32::from(px[2]);
-        if colour != last_colour {
-            counts[usize::from(last_id)] += run;
-            run = 0;
-            last_id = table.id(colour)?;
-            last_colour = colour;
-        }
-        run += 1;
-        ids.push(last_id);
+        runs.pixel(px, &mut table)?;
     }
+    let Runs {
+        ids,
+        mut counts,
+        last_id,
+        run,
+        ..
+    } = runs;
     counts[usize::from(last_id)] += run;
     let n = table.colours.len();
     let mut order: Vec<usize> = (0..n).collect();
