@@ -360,16 +360,23 @@ where
         match &mut self.stage {
             Stage::Ahead(a) => a.next_batch(out, &mut self.positions),
             _ => {
-                out.clear();
-                match self.next()? {
-                    Ok(sample) => {
-                        out.push(sample);
-                        Some(Ok(()))
-                    }
-                    Err(e) => Some(Err(e)),
-                }
+                let item = self.next();
+                batch_of_one(item, out)
             }
         }
+    }
+}
+
+/// One item of a sample stream as a batch of one sample in `out` (for
+/// the readers that run on this thread).
+fn batch_of_one<E>(item: Option<Result<Sample, E>>, out: &mut Vec<Sample>) -> Option<Result<(), E>> {
+    out.clear();
+    match item? {
+        Ok(sample) => {
+            out.push(sample);
+            Some(Ok(()))
+        }
+        Err(e) => Some(Err(e)),
     }
 }
 
@@ -506,16 +513,7 @@ impl Input<'_> {
                 .samples
                 .next_batch(out)
                 .map(|r| r.map_err(|e| anyhow::anyhow!(one_line(&e)))),
-            Self::Arrays(a) => {
-                out.clear();
-                match a.next()? {
-                    Ok(sample) => {
-                        out.push(sample);
-                        Some(Ok(()))
-                    }
-                    Err(e) => Some(Err(e)),
-                }
-            }
+            Self::Arrays(a) => batch_of_one(a.next(), out),
         }
     }
 
