@@ -125,11 +125,6 @@ where
         self.reader.as_deref()
     }
 
-    /// Takes the reader back once the stream has ended.
-    pub fn into_reader(mut self) -> Option<Box<I>> {
-        self.reader.take()
-    }
-
     /// The next samples at once (at least one), into `samples`, with their
     /// positions, in place of that many calls of `next` (without moving
     /// each sample through them); `Some(Err)` for the reader's error, after
