@@ -1,23 +1,35 @@
 //! The canvas the pictures of `ftloc locate --plot` are drawn on and the
 //! PNG it is written to, made for drawing a thousand pictures quickly:
 //!
-//! * [`Canvas`], plotters' RGB bitmap backend with a text cache: a short
-//!   string is rasterised once per thread for each font, size and colour
-//!   (the tick labels, axis names and legends repeat from one picture to
-//!   the next) and replayed from its coverage mask; the alpha
-//!   of every partly covered pixel (anti-aliased text and lines) is
-//!   quantised to [`ALPHA_LEVELS`] levels, so that the picture has few
-//!   colours and fits a palette;
-//! * [`write_png`]: an indexed (palette) PNG when the picture has at most
-//!   256 colours, as the pictures drawn with opaque colours have, without
-//!   row filters (the PNG specification's advice for palette images) at
-//!   the fast deflate level; an RGB PNG otherwise.
+//! * [`Picture`]: the pixels as numbers into a table of at most
+//!   [`MAX_COLOURS`] colours, numbered as they first appear (two bytes a
+//!   pixel instead of three, and no colour to find again when the PNG is
+//!   written). Blending a translucent colour over a pixel is a lookup of
+//!   (number, colour, alpha) in a small cache, computed once per distinct
+//!   triple. A picture that needs more colours (the timeline, whose
+//!   translucent envelopes overlap) turns into plain RGB from then on;
+//! * [`Canvas`], the plotters backend drawing on it, with a text cache: a
+//!   short string is rasterised once per thread for each font, size and
+//!   colour (the tick labels, axis names and legends repeat from one
+//!   picture to the next) and replayed from its coverage mask; the alpha of
+//!   every partly covered pixel (anti-aliased text and lines) is quantised
+//!   to [`ALPHA_LEVELS`] levels, so that a picture has few colours;
+//! * [`write_png`]: an indexed PNG without row filters (the PNG
+//!   specification's advice for palette images) at the fast deflate
+//!   level, or an RGB PNG with adaptive filters. With more than 256
+//!   colours (a contact picture has a few hundred to a few thousand, from
+//!   anti-aliased edges crossing), the 256 most frequent make the palette
+//!   and each rarer one (a few pixels each) takes the nearest of them.
 //!
-//! Measured on the contact pictures of a one-hour press log
-//! (benches/RESULTS.md, "Pictures").
+//! Blending is plotters' bitmap backend's per-pixel rule (each channel
+//! moves `a/256` of the way to the new colour, truncated), so a picture is
+//! what plotters' own backend would draw with the same quantised alphas
+//! (a test compares the two). Measured on the contact pictures of a
+//! one-hour press log (benches/RESULTS.md, "Pictures").
 
 use std::cell::RefCell;
 use std::collections::HashMap;
+use std::convert::Infallible;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
@@ -29,11 +41,12 @@ use plotters_backend::{
     BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind, FontTransform, rasterizer,
     text_anchor::{HPos, VPos},
 };
-use plotters_bitmap::BitMapBackendError;
 
 /// Levels of a partly covered pixel's alpha (0 to 1 in this many steps);
 /// pixels below half a step are not drawn.
 pub const ALPHA_LEVELS: f64 = 8.0;
+/// [`ALPHA_LEVELS`] as an integer: the level of an opaque pixel.
+const OPAQUE: u8 = ALPHA_LEVELS as u8;
 /// Strings kept in a thread's text cache (it is emptied when full).
 const TEXT_CACHE_MAX: usize = 2048;
 /// Longest string cached (characters): the labels, names and legends that
@@ -64,28 +77,347 @@ thread_local! {
     static TEXT_CACHE: RefCell<HashMap<TextKey, Rc<Raster>>> = RefCell::new(HashMap::new());
 }
 
-/// The quantised alpha of a text pixel (0: not drawn).
+/// The quantised alpha of a pixel (0: not drawn).
+#[cfg(test)]
 fn quantise_alpha(alpha: f64) -> f64 {
+    f64::from(alpha_level(alpha)) / ALPHA_LEVELS
+}
+
+/// The alpha of a pixel as a level, 0 to [`OPAQUE`].
+fn alpha_level(alpha: f64) -> u8 {
     // A truncating cast, not `round` (a libm call without SSE 4.1).
-    f64::from((alpha.clamp(0.0, 1.0) * ALPHA_LEVELS + 0.5) as u32) / ALPHA_LEVELS
+    (alpha.clamp(0.0, 1.0) * ALPHA_LEVELS + 0.5) as u8
 }
 
-/// plotters' RGB bitmap backend with the text cache (module docs); every
-/// other primitive is the bitmap backend's own.
-pub struct Canvas<'a> {
-    inner: BitMapBackend<'a>,
+/// An RGB colour packed as `0xRRGGBB`.
+type Packed = u32;
+
+fn pack((r, g, b): (u8, u8, u8)) -> Packed {
+    u32::from(r) << 16 | u32::from(g) << 8 | u32::from(b)
 }
 
-impl<'a> Canvas<'a> {
-    /// A canvas drawing into `rgb` (3 bytes a pixel, `size` pixels).
-    pub fn with_buffer(rgb: &'a mut [u8], size: (u32, u32)) -> Self {
+fn unpack(colour: Packed) -> [u8; 3] {
+    [(colour >> 16) as u8, (colour >> 8) as u8, colour as u8]
+}
+
+/// One channel moved `a / 256` of the way from `under` to `over`,
+/// truncated towards `under` (plotters' bitmap backend's rule).
+fn blend_channel(under: u8, over: u8, a: u32) -> u8 {
+    if over > under {
+        under + (u32::from(over - under) * a / 256) as u8
+    } else {
+        under - (u32::from(under - over) * a / 256) as u8
+    }
+}
+
+/// `over` at alpha level `level` (1 to [`OPAQUE`] - 1) on `under`.
+fn blend(under: [u8; 3], over: [u8; 3], level: u8) -> [u8; 3] {
+    // plotters: `(alpha * 256).floor()`, exact for alpha = level / 8.
+    let a = u32::from(level) * (256 / u32::from(OPAQUE));
+    std::array::from_fn(|k| blend_channel(under[k], over[k], a))
+}
+
+/// Most distinct colours a [`Picture`] is drawn with by number (a power
+/// of two).
+pub const MAX_COLOURS: usize = 4096;
+
+/// At most [`MAX_COLOURS`] colours, numbered as they are added, with a
+/// table from colour to number and a cache of blends.
+struct Palette {
+    /// The colours by number.
+    colours: Vec<Packed>,
+    /// Open addressing on the packed colour (`EMPTY` is no 24-bit colour).
+    keys: Vec<Packed>,
+    ids: Vec<u16>,
+    /// The last colour looked up and its number (runs of one colour).
+    last: (Packed, u16),
+    /// Direct-mapped cache: (under's number, colour, level) packed with
+    /// [`Palette::blend_key`] and the number of the blend.
+    blends: Vec<(u64, u16)>,
+    /// The pixels of each colour, kept as they are drawn (for the PNG
+    /// palette's choice, without counting the picture again).
+    counts: Vec<u32>,
+}
+
+impl Palette {
+    const SLOTS: usize = 2 * MAX_COLOURS;
+    const EMPTY: Packed = u32::MAX;
+    const BLEND_SLOTS: usize = 4096;
+
+    /// A palette of white alone (number 0), of `pixels` pixels.
+    fn white(pixels: usize) -> Self {
+        let mut palette = Self {
+            colours: Vec::with_capacity(MAX_COLOURS),
+            keys: vec![Self::EMPTY; Self::SLOTS],
+            ids: vec![0; Self::SLOTS],
+            last: (Self::EMPTY, 0),
+            blends: vec![(u64::MAX, 0); Self::BLEND_SLOTS],
+            counts: vec![0; MAX_COLOURS],
+        };
+        palette.id(0xFF_FFFF);
+        palette.counts[0] = u32::try_from(pixels).unwrap_or(u32::MAX);
+        palette
+    }
+
+    /// `n` pixels of colour `old` drawn over in colour `new`.
+    #[inline]
+    fn recount(&mut self, old: u16, new: u16, n: u32) {
+        // `MAX_COLOURS` is a power of two: the masks spare the bounds checks.
+        self.counts[usize::from(old) & (MAX_COLOURS - 1)] -= n;
+        self.counts[usize::from(new) & (MAX_COLOURS - 1)] += n;
+    }
+
+    /// The number of `colour`, added if new; `None` when the palette is full.
+    #[inline]
+    fn id(&mut self, colour: Packed) -> Option<u16> {
+        if self.last.0 == colour {
+            return Some(self.last.1);
+        }
+        let mut slot = (colour.wrapping_mul(0x9E37_79B1) >> 19) as usize % Self::SLOTS;
+        loop {
+            if self.keys[slot] == colour {
+                break;
+            }
+            if self.keys[slot] == Self::EMPTY {
+                if self.colours.len() == MAX_COLOURS {
+                    return None;
+                }
+                self.keys[slot] = colour;
+                self.ids[slot] = self.colours.len() as u16;
+                self.colours.push(colour);
+                break;
+            }
+            slot = (slot + 1) % Self::SLOTS;
+        }
+        self.last = (colour, self.ids[slot]);
+        Some(self.ids[slot])
+    }
+
+    fn blend_key(under: u16, colour: Packed, level: u8) -> u64 {
+        u64::from(under) | u64::from(colour) << 16 | u64::from(level) << 40
+    }
+
+    /// The number of `colour` at alpha `level` blended over colour number
+    /// `under`; `None` when the blend is a new colour and the palette is full.
+    #[inline]
+    fn blended(&mut self, under: u16, colour: Packed, level: u8) -> Option<u16> {
+        let key = Self::blend_key(under, colour, level);
+        let slot = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 52) as usize;
+        let (cached, id) = self.blends[slot];
+        if cached == key {
+            return Some(id);
+        }
+        // `MAX_COLOURS` is a power of two: the mask spares the bounds check.
+        let mixed = blend(
+            unpack(self.colours[usize::from(under) & (MAX_COLOURS - 1)]),
+            unpack(colour),
+            level,
+        );
+        let id = self.id(pack((mixed[0], mixed[1], mixed[2])))?;
+        self.blends[slot] = (key, id);
+        Some(id)
+    }
+
+    /// The PNG palette (RGB triples, at most 256) and each pixel's index
+    /// in it: the 256 most frequent colours of `ids` (ties by colour, so
+    /// that the palette does not depend on the order the colours were
+    /// drawn in), each other colour the nearest of them.
+    fn reduce(&self, ids: &[u16]) -> (Vec<u8>, Vec<u8>) {
+        let n = self.colours.len();
+        let counts = &self.counts;
+        let mut order: Vec<usize> = (0..n).collect();
+        // Most frequent first, also with 256 colours or fewer: the fast
+        // deflate's fixed codes are shortest for small bytes (measured:
+        // 17 % more bytes over a one-hour log's pictures in the order
+        // the colours were drawn in).
+        order.sort_by_key(|&i| (std::cmp::Reverse(counts[i]), self.colours[i]));
+        let kept = n.min(256);
+        let mut lut = vec![0u8; MAX_COLOURS];
+        let mut colours = Vec::with_capacity(3 * kept);
+        for (p, &i) in order[..kept].iter().enumerate() {
+            lut[i] = p as u8;
+            colours.extend_from_slice(&unpack(self.colours[i]));
+        }
+        // The palette by channel, for a search the compiler vectorises.
+        let channel = |k: usize| -> [i32; 256] {
+            std::array::from_fn(|i| colours.get(3 * i + k).map_or(1 << 20, |&v| i32::from(v)))
+        };
+        let (reds, greens, blues) = (channel(0), channel(1), channel(2));
+        let mut distances = [0i32; 256];
+        for &i in order[kept..].iter().filter(|&&i| counts[i] > 0) {
+            let [r, g, b] = unpack(self.colours[i]).map(i32::from);
+            for p in 0..256 {
+                let (dr, dg, db) = (reds[p] - r, greens[p] - g, blues[p] - b);
+                distances[p] = dr * dr + dg * dg + db * db;
+            }
+            let mut nearest = 0;
+            for p in 1..256 {
+                if distances[p] < distances[nearest] {
+                    nearest = p;
+                }
+            }
+            lut[i] = nearest as u8;
+        }
+        // Sixteen pixels at a time where they are one colour (most of a
+        // picture), else one by one.
+        let mut indices = vec![0u8; ids.len()];
+        for (out, block) in indices.chunks_mut(16).zip(ids.chunks(16)) {
+            let first = block[0];
+            if block.iter().fold(0, |acc, &i| acc | (i ^ first)) == 0 {
+                out.fill(lut[usize::from(first) & (MAX_COLOURS - 1)]);
+            } else {
+                for (o, &i) in out.iter_mut().zip(block) {
+                    *o = lut[usize::from(i) & (MAX_COLOURS - 1)];
+                }
+            }
+        }
+        (colours, indices)
+    }
+}
+
+/// The pixels of a picture: colour numbers while it has at most
+/// [`MAX_COLOURS`] colours, RGB after.
+enum Pixels {
+    Indexed { ids: Vec<u16>, palette: Box<Palette> },
+    Rgb(Vec<u8>),
+}
+
+/// A picture being drawn: white at first (module docs).
+pub struct Picture {
+    width: usize,
+    height: usize,
+    pixels: Pixels,
+}
+
+impl Picture {
+    /// A white picture of `(width, height)` pixels.
+    pub fn white((width, height): (u32, u32)) -> Self {
+        let (width, height) = (width as usize, height as usize);
         Self {
-            inner: BitMapBackend::with_buffer(rgb, size),
+            width,
+            height,
+            pixels: Pixels::Indexed {
+                ids: vec![0; width * height],
+                palette: Box::new(Palette::white(width * height)),
+            },
         }
     }
 
+    /// Its size in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        (self.width as u32, self.height as u32)
+    }
+
+    /// Its pixels as RGB, 3 bytes each, row by row.
+    pub fn to_rgb(&self) -> Vec<u8> {
+        match &self.pixels {
+            Pixels::Indexed { ids, palette } => ids
+                .iter()
+                .flat_map(|&i| unpack(palette.colours[usize::from(i)]))
+                .collect(),
+            Pixels::Rgb(rgb) => rgb.clone(),
+        }
+    }
+
+    /// Whether it is still drawn by colour number.
+    #[cfg(test)]
+    fn is_indexed(&self) -> bool {
+        matches!(self.pixels, Pixels::Indexed { .. })
+    }
+
+    /// From now on RGB (one colour more than [`MAX_COLOURS`]).
+    #[cold]
+    fn become_rgb(&mut self) {
+        self.pixels = Pixels::Rgb(self.to_rgb());
+    }
+
+    /// Pixel `i` (row-major) drawn in `colour` at alpha `level` (1 to
+    /// [`OPAQUE`]).
+    #[inline]
+    fn put(&mut self, i: usize, colour: Packed, level: u8) {
+        if let Pixels::Indexed { ids, palette } = &mut self.pixels {
+            let id = if level >= OPAQUE {
+                palette.id(colour)
+            } else {
+                palette.blended(ids[i], colour, level)
+            };
+            if let Some(id) = id {
+                palette.recount(ids[i], id, 1);
+                ids[i] = id;
+                return;
+            }
+            self.become_rgb();
+        }
+        if let Pixels::Rgb(rgb) = &mut self.pixels {
+            let px = &mut rgb[3 * i..3 * i + 3];
+            let over = unpack(colour);
+            let new = if level >= OPAQUE {
+                over
+            } else {
+                blend([px[0], px[1], px[2]], over, level)
+            };
+            px.copy_from_slice(&new);
+        }
+    }
+
+    /// Pixels `start..end` of one row in `colour` at `level`.
+    fn put_span(&mut self, start: usize, end: usize, colour: Packed, level: u8) {
+        if level >= OPAQUE
+            && let Pixels::Indexed { ids, palette } = &mut self.pixels
+            && let Some(id) = palette.id(colour)
+        {
+            let span = &mut ids[start..end];
+            // Sixteen pixels at a time where they are one colour.
+            let mut blocks = span.chunks_exact(16);
+            for block in &mut blocks {
+                let first = block[0];
+                if block.iter().fold(0, |acc, &i| acc | (i ^ first)) == 0 {
+                    palette.recount(first, id, 16);
+                } else {
+                    block.iter().for_each(|&old| palette.recount(old, id, 1));
+                }
+            }
+            blocks.remainder().iter().for_each(|&old| palette.recount(old, id, 1));
+            span.fill(id);
+            return;
+        }
+        for i in start..end {
+            self.put(i, colour, level);
+        }
+    }
+
+    /// `(x, y)` in `colour` at `level`, if it is inside the picture.
+    #[inline]
+    fn put_at(&mut self, (x, y): BackendCoord, colour: Packed, level: u8) {
+        if x >= 0 && y >= 0 && (x as usize) < self.width && (y as usize) < self.height {
+            self.put(y as usize * self.width + x as usize, colour, level);
+        }
+    }
+
+    /// The rectangle `[x0, x1) × [y0, y1)` clipped to the picture.
+    fn fill(&mut self, (x0, y0): BackendCoord, (x1, y1): BackendCoord, colour: Packed, level: u8) {
+        let clamp = |v: i32, hi: usize| v.clamp(0, hi as i32) as usize;
+        let (x0, x1) = (clamp(x0, self.width), clamp(x1, self.width));
+        let (y0, y1) = (clamp(y0, self.height), clamp(y1, self.height));
+        for y in y0..y1 {
+            self.put_span(y * self.width + x0, y * self.width + x1, colour, level);
+        }
+    }
+}
+
+/// The plotters backend drawing on a [`Picture`] (module docs).
+pub struct Canvas<'a> {
+    picture: &'a mut Picture,
+}
+
+impl<'a> Canvas<'a> {
+    /// A canvas drawing on `picture`.
+    pub fn new(picture: &'a mut Picture) -> Self {
+        Self { picture }
+    }
+
     /// The raster of `text` in `style`, from the cache or made now.
-    fn raster<S: BackendTextStyle>(text: &str, style: &S) -> Result<Rc<Raster>, DrawingErrorKind<BitMapBackendError>> {
+    fn raster<S: BackendTextStyle>(text: &str, style: &S) -> Result<Rc<Raster>, DrawingErrorKind<Infallible>> {
         let colour = style.color();
         let key = TextKey {
             text: text.to_owned(),
@@ -105,11 +437,11 @@ impl<'a> Canvas<'a> {
         let mut pixels = Vec::new();
         style
             .draw(text, (0, 0), |x, y, c| {
-                let level = (quantise_alpha(c.alpha) * ALPHA_LEVELS) as u8;
+                let level = alpha_level(c.alpha);
                 if level > 0 {
                     pixels.push((x as i16, y as i16, level));
                 }
-                Ok::<(), std::convert::Infallible>(())
+                Ok::<(), Infallible>(())
             })
             .map_err(|e| DrawingErrorKind::FontError(Box::new(e)))?
             .map_err(|never| match never {})?;
@@ -133,70 +465,71 @@ impl<'a> Canvas<'a> {
 }
 
 impl DrawingBackend for Canvas<'_> {
-    type ErrorType = BitMapBackendError;
+    type ErrorType = Infallible;
 
     fn get_size(&self) -> (u32, u32) {
-        self.inner.get_size()
+        self.picture.size()
     }
 
-    fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.ensure_prepared()
+    fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Infallible>> {
+        Ok(())
     }
 
-    fn present(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.present()
+    fn present(&mut self) -> Result<(), DrawingErrorKind<Infallible>> {
+        Ok(())
     }
 
     /// Every pixel drawn with a partial alpha (the anti-aliased edges of
     /// lines and text) is drawn with its alpha quantised to
     /// [`ALPHA_LEVELS`] levels, so that a picture has few colours.
-    fn draw_pixel(
-        &mut self,
-        point: BackendCoord,
-        color: BackendColor,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        let alpha = quantise_alpha(color.alpha);
-        if alpha == 0.0 {
-            return Ok(());
+    fn draw_pixel(&mut self, point: BackendCoord, color: BackendColor) -> Result<(), DrawingErrorKind<Infallible>> {
+        let level = alpha_level(color.alpha);
+        if level > 0 {
+            self.picture.put_at(point, pack(color.rgb), level);
         }
-        self.inner.draw_pixel(point, BackendColor { alpha, rgb: color.rgb })
+        Ok(())
     }
 
-    /// Horizontal and vertical one-pixel lines: the bitmap backend's fast
-    /// fill; others through plotters' rasteriser and [`Self::draw_pixel`].
+    /// Horizontal and vertical one-pixel lines filled directly; others
+    /// through plotters' rasteriser and [`Self::draw_pixel`].
     fn draw_line<S: BackendStyle>(
         &mut self,
         from: BackendCoord,
         to: BackendCoord,
         style: &S,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+    ) -> Result<(), DrawingErrorKind<Infallible>> {
         if (from.0 == to.0 || from.1 == to.1) && style.stroke_width() == 1 {
-            return self.inner.draw_line(from, to, style);
+            let level = alpha_level(style.color().alpha);
+            if level > 0 {
+                let (x0, x1) = (from.0.min(to.0), from.0.max(to.0));
+                let (y0, y1) = (from.1.min(to.1), from.1.max(to.1));
+                self.picture
+                    .fill((x0, y0), (x1 + 1, y1 + 1), pack(style.color().rgb), level);
+            }
+            return Ok(());
         }
         rasterizer::draw_line(self, from, to, style)
     }
 
-    /// Filled: the bitmap backend's fast fill; outlined: four lines.
+    /// Filled: row by row; outlined: four lines.
     fn draw_rect<S: BackendStyle>(
         &mut self,
         upper_left: BackendCoord,
         bottom_right: BackendCoord,
         style: &S,
         fill: bool,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        if fill {
-            return self.inner.draw_rect(upper_left, bottom_right, style, fill);
+    ) -> Result<(), DrawingErrorKind<Infallible>> {
+        if !fill {
+            return rasterizer::draw_rect(self, upper_left, bottom_right, style, fill);
         }
-        rasterizer::draw_rect(self, upper_left, bottom_right, style, fill)
-    }
-
-    fn blit_bitmap(
-        &mut self,
-        pos: BackendCoord,
-        size: (u32, u32),
-        src: &[u8],
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.blit_bitmap(pos, size, src)
+        let level = alpha_level(style.color().alpha);
+        if level > 0 {
+            let (x0, x1) = (upper_left.0.min(bottom_right.0), upper_left.0.max(bottom_right.0));
+            let (y0, y1) = (upper_left.1.min(bottom_right.1), upper_left.1.max(bottom_right.1));
+            // As plotters' bitmap backend: the lower right corner excluded.
+            self.picture.fill((x0, y0), (x1, y1), pack(style.color().rgb), level);
+        }
+        Ok(())
     }
 
     /// plotters' default text drawing (anchor, rotation, clipping to the
@@ -206,7 +539,7 @@ impl DrawingBackend for Canvas<'_> {
         text: &str,
         style: &S,
         pos: BackendCoord,
-    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+    ) -> Result<(), DrawingErrorKind<Infallible>> {
         if style.color().alpha == 0.0 {
             return Ok(());
         }
@@ -225,17 +558,10 @@ impl DrawingBackend for Canvas<'_> {
             VPos::Bottom => -height,
         };
         let transform: FontTransform = style.transform();
-        let (w, h) = self.get_size();
+        let colour = pack(raster.rgb);
         for &(x, y, level) in &raster.pixels {
-            let colour = BackendColor {
-                alpha: f64::from(level) / ALPHA_LEVELS,
-                rgb: raster.rgb,
-            };
             let (x, y) = transform.transform(i32::from(x) + dx - min_x, i32::from(y) + dy - min_y);
-            let (x, y) = (pos.0 + x, pos.1 + y);
-            if x >= 0 && x < w as i32 && y >= 0 && y < h as i32 {
-                self.draw_pixel((x, y), colour)?;
-            }
+            self.picture.put_at((pos.0 + x, pos.1 + y), colour, level);
         }
         Ok(())
     }
@@ -244,193 +570,36 @@ impl DrawingBackend for Canvas<'_> {
 /// A drawing area on a [`Canvas`].
 pub type Area<'a> = DrawingArea<Canvas<'a>, Shift>;
 
-/// Most distinct colours a picture may have to be written with a palette
-/// (a power of two).
-const MAX_COLOURS: usize = 4096;
-
-/// The distinct colours of an RGB buffer, numbered in the order they
-/// first appear: an open-addressing table on the packed colour (`EMPTY`
-/// is no 24-bit colour).
-struct ColourTable {
-    keys: Vec<u32>,
-    ids: Vec<u16>,
-    /// The colours by number.
-    colours: Vec<u32>,
-}
-
-impl ColourTable {
-    const SLOTS: usize = 2 * MAX_COLOURS;
-    const EMPTY: u32 = u32::MAX;
-
-    fn new() -> Self {
-        Self {
-            keys: vec![Self::EMPTY; Self::SLOTS],
-            ids: vec![0; Self::SLOTS],
-            colours: Vec::with_capacity(MAX_COLOURS),
-        }
-    }
-
-    /// The number of `colour`, added if new; `None` when the table is full.
-    fn id(&mut self, colour: u32) -> Option<u16> {
-        let mut slot = (colour.wrapping_mul(0x9E37_79B1) >> 19) as usize % Self::SLOTS;
-        loop {
-            if self.keys[slot] == colour {
-                return Some(self.ids[slot]);
-            }
-            if self.keys[slot] == Self::EMPTY {
-                if self.colours.len() == MAX_COLOURS {
-                    return None;
-                }
-                let id = self.colours.len() as u16;
-                self.keys[slot] = colour;
-                self.ids[slot] = id;
-                self.colours.push(colour);
-                return Some(id);
-            }
-            slot = (slot + 1) % Self::SLOTS;
-        }
-    }
-}
-
-/// Pixels turned into palette ids, with the count of each colour (a run
-/// of the last colour counted when it ends).
-struct Runs {
-    ids: Vec<u16>,
-    counts: Vec<u32>,
-    last_colour: u32,
-    last_id: u16,
-    run: u32,
-}
-
-impl Runs {
-    /// One RGB pixel; `None` when the table is full.
-    #[inline]
-    fn pixel(&mut self, px: &[u8], table: &mut ColourTable) -> Option<()> {
-        let colour = u32::from(px[0]) << 16 | u32::from(px[1]) << 8 | u32::from(px[2]);
-        if colour != self.last_colour {
-            self.counts[usize::from(self.last_id)] += self.run;
-            self.run = 0;
-            self.last_id = table.id(colour)?;
-            self.last_colour = colour;
-        }
-        self.run += 1;
-        self.ids.push(self.last_id);
-        Some(())
-    }
-}
-
-fn unpack(colour: u32) -> [u8; 3] {
-    [(colour >> 16) as u8, (colour >> 8) as u8, colour as u8]
-}
-
-/// The picture's palette (RGB triples) and its pixels as palette indices;
-/// `None` when it has more than [`MAX_COLOURS`] colours. With more than
-/// 256, the 256 most frequent ones make the palette and each other colour
-/// (a few pixels each, where anti-aliased edges of lines crossed) is drawn
-/// in the palette colour nearest to it.
-fn palette(rgb: &[u8]) -> Option<(Vec<u8>, Vec<u8>)> {
-    let mut table = ColourTable::new();
-    let mut runs = Runs {
-        ids: Vec::with_capacity(rgb.len() / 3),
-        counts: vec![0u32; MAX_COLOURS],
-        last_colour: ColourTable::EMPTY,
-        last_id: 0,
-        run: 0,
-    };
-    // Four pixels at a time when they repeat the last colour (the white
-    // and the shaded areas), else one by one.
-    let mut four_last = [0u8; 12];
-    let blocks = rgb.chunks_exact(12);
-    let rest = blocks.remainder();
-    for block in blocks {
-        if runs.last_colour != ColourTable::EMPTY && *block == four_last {
-            runs.run += 4;
-            runs.ids.extend_from_slice(&[runs.last_id; 4]);
-            continue;
-        }
-        for px in block.chunks_exact(3) {
-            runs.pixel(px, &mut table)?;
-        }
-        let [r, g, b] = unpack(runs.last_colour);
-        four_last = [r, g, b, r, g, b, r, g, b, r, g, b];
-    }
-    for px in rest.chunks_exact(3) {
-        runs.pixel(px, &mut table)?;
-    }
-    let Runs {
-        ids,
-        mut counts,
-        last_id,
-        run,
-        ..
-    } = runs;
-    counts[usize::from(last_id)] += run;
-    let n = table.colours.len();
-    let mut order: Vec<usize> = (0..n).collect();
-    // Most frequent first; ties by colour, so that the palette does not
-    // depend on where a colour first appears.
-    order.sort_by_key(|&i| (std::cmp::Reverse(counts[i]), table.colours[i]));
-    let kept = n.min(256);
-    let mut lut = [0u8; MAX_COLOURS];
-    let mut colours = Vec::with_capacity(3 * kept);
-    for (p, &i) in order[..kept].iter().enumerate() {
-        lut[i] = p as u8;
-        colours.extend_from_slice(&unpack(table.colours[i]));
-    }
-    // The palette by channel, for a search the compiler vectorises.
-    let channel =
-        |k: usize| -> [i32; 256] { std::array::from_fn(|i| colours.get(3 * i + k).map_or(1 << 20, |&v| i32::from(v))) };
-    let (reds, greens, blues) = (channel(0), channel(1), channel(2));
-    let mut distances = [0i32; 256];
-    for &i in &order[kept..] {
-        let [r, g, b] = unpack(table.colours[i]).map(i32::from);
-        for p in 0..256 {
-            let (dr, dg, db) = (reds[p] - r, greens[p] - g, blues[p] - b);
-            distances[p] = dr * dr + dg * dg + db * db;
-        }
-        let mut nearest = 0;
-        for p in 1..256 {
-            if distances[p] < distances[nearest] {
-                nearest = p;
-            }
-        }
-        lut[i] = nearest as u8;
-    }
-    // `MAX_COLOURS` is a power of two: the mask spares the bounds check.
-    let indices = ids.iter().map(|&i| lut[usize::from(i) & (MAX_COLOURS - 1)]).collect();
-    Some((colours, indices))
-}
-
-/// Writes an RGB buffer of `(width, height)` as a PNG: indexed without row
-/// filters when it has at most 256 colours, else RGB with adaptive
-/// filters; fast deflate in both cases (module docs).
+/// Writes `picture` as a PNG: indexed without row filters while it is
+/// drawn by colour number, else RGB with adaptive filters; fast deflate in
+/// both cases (module docs).
 ///
 /// # Errors
 /// The file cannot be created or written.
-pub fn write_png(path: &Path, rgb: &[u8], (width, height): (u32, u32)) -> anyhow::Result<()> {
+pub fn write_png(path: &Path, picture: &Picture) -> anyhow::Result<()> {
     let write = || -> Result<(), Box<dyn std::error::Error>> {
         let file = BufWriter::with_capacity(1 << 16, File::create(path)?);
+        let (width, height) = picture.size();
         let mut encoder = png::Encoder::new(file, width, height);
         encoder.set_depth(png::BitDepth::Eight);
         encoder.set_compression(png::Compression::Fast);
-        let indexed = palette(rgb);
-        match &indexed {
-            Some((colours, _)) => {
+        let data = match &picture.pixels {
+            Pixels::Indexed { ids, palette } => {
+                let (colours, indices) = palette.reduce(ids);
                 encoder.set_color(png::ColorType::Indexed);
-                encoder.set_palette(colours.clone());
+                encoder.set_palette(colours);
                 encoder.set_filter(png::FilterType::NoFilter);
                 encoder.set_adaptive_filter(png::AdaptiveFilterType::NonAdaptive);
+                std::borrow::Cow::Owned(indices)
             }
-            None => {
+            Pixels::Rgb(rgb) => {
                 encoder.set_color(png::ColorType::Rgb);
                 encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+                std::borrow::Cow::Borrowed(rgb.as_slice())
             }
-        }
+        };
         let mut writer = encoder.write_header()?;
-        match &indexed {
-            Some((_, indices)) => writer.write_image_data(indices)?,
-            None => writer.write_image_data(rgb)?,
-        }
+        writer.write_image_data(&data)?;
         writer.finish()?;
         Ok(())
     };
@@ -447,80 +616,232 @@ pub fn render(
     draw: impl FnOnce(&Area<'_>) -> Result<(), Box<dyn std::error::Error>>,
 ) -> anyhow::Result<()> {
     super::plots::register_font()?;
-    let mut rgb = vec![255u8; size.0 as usize * size.1 as usize * 3];
+    let mut picture = Picture::white(size);
     {
-        let root = Canvas::with_buffer(&mut rgb, size).into_drawing_area();
+        let root = Canvas::new(&mut picture).into_drawing_area();
         draw(&root).map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
         root.present()
             .map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
     }
-    write_png(path, &rgb, size)
+    write_png(path, &picture)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use plotters_bitmap::BitMapBackend;
 
-    #[test]
-    fn a_few_colours_make_a_palette_and_many_do_not() {
-        let rgb: Vec<u8> = [[255, 255, 255], [0, 114, 178], [255, 255, 255], [20, 20, 20]]
-            .into_iter()
-            .flatten()
-            .collect();
-        let (colours, indices) = palette(&rgb).unwrap();
-        assert_eq!(colours, vec![255, 255, 255, 0, 114, 178, 20, 20, 20]);
-        assert_eq!(indices, vec![0, 1, 0, 2]);
-        let exactly: Vec<u8> = (0..256u32).flat_map(|i| [i as u8, 1, 2]).collect();
-        assert_eq!(palette(&exactly).unwrap().0.len(), 768);
-        let too_many: Vec<u8> = (0..MAX_COLOURS as u32 + 1)
-            .flat_map(|i| [(i % 256) as u8, (i / 256) as u8, 7])
-            .collect();
-        assert!(palette(&too_many).is_none());
+    fn decode(path: &Path) -> (png::ColorType, Vec<u8>) {
+        let mut decoder = png::Decoder::new(std::io::BufReader::new(File::open(path).unwrap()));
+        decoder.set_transformations(png::Transformations::EXPAND);
+        let mut reader = decoder.read_info().unwrap();
+        let colour_type = reader.info().color_type;
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        buf.truncate(info.buffer_size());
+        (colour_type, buf)
     }
 
     #[test]
-    fn rare_colours_take_the_nearest_frequent_one() {
-        // 255 frequent greys, white the most frequent, and two rare
-        // colours next to white and to black.
-        let mut rgb: Vec<u8> = Vec::new();
-        for g in 0..255u8 {
-            for _ in 0..(if g == 254 { 50 } else { 3 }) {
-                rgb.extend_from_slice(&[g, g, g]);
-            }
-        }
-        rgb.extend_from_slice(&[255, 255, 255, 255, 255, 255]);
-        rgb.extend_from_slice(&[254, 255, 253]);
-        rgb.extend_from_slice(&[1, 0, 3]);
-        let (colours, indices) = palette(&rgb).unwrap();
-        assert_eq!(colours.len(), 3 * 256);
-        let n = indices.len();
-        assert_eq!(&colours[3 * indices[n - 2] as usize..][..3], &[254, 254, 254]);
-        assert_eq!(&colours[3 * indices[n - 1] as usize..][..3], &[1, 1, 1]);
+    fn colours_are_numbered_as_they_appear_and_blends_follow_plotters_rule() {
+        let mut picture = Picture::white((4, 1));
+        picture.put(1, 0x0072B2, OPAQUE);
+        picture.put(2, 0x141414, OPAQUE);
+        picture.put(3, 0x0072B2, OPAQUE);
+        let Pixels::Indexed { ids, palette } = &picture.pixels else {
+            panic!("three colours make a palette")
+        };
+        assert_eq!(ids, &vec![0u16, 1, 2, 1]);
+        assert_eq!(palette.colours, vec![0xFF_FFFF, 0x0072B2, 0x141414]);
+        // Half of blue over white, twice (the second from the cache), and a
+        // quarter of black over blue: each channel a/256 of the way,
+        // truncated towards the colour underneath.
+        picture.put(0, 0x0072B2, 4);
+        picture.put(2, 0x0072B2, 4);
+        picture.put(1, 0x000000, 2);
+        let rgb = picture.to_rgb();
+        assert_eq!(&rgb[0..3], &[128, 185, 217]);
+        assert_eq!(&rgb[6..9], &[10, 67, 99]);
+        assert_eq!(&rgb[3..6], &[0, 86, 134]);
+        assert!(picture.is_indexed());
     }
 
     #[test]
-    fn both_kinds_of_png_decode_to_the_same_pixels() {
+    fn one_colour_too_many_turns_the_picture_to_rgb_with_the_same_pixels() {
         let tmp = tempfile::tempdir().unwrap();
-        // More pixels than `MAX_COLOURS`, so that all distinct is too many.
         let (w, h) = (80u32, 60u32);
-        let few: Vec<u8> = (0..w * h)
-            .flat_map(|i| if i % 7 == 0 { [0, 114, 178] } else { [255, 255, 255] })
-            .collect();
-        let many: Vec<u8> = (0..w * h).flat_map(|i| [(i % 256) as u8, (i / 256) as u8, 9]).collect();
-        for (name, rgb, colour_type) in [
-            ("few.png", &few, png::ColorType::Indexed),
-            ("many.png", &many, png::ColorType::Rgb),
-        ] {
-            let path = tmp.path().join(name);
-            write_png(&path, rgb, (w, h)).unwrap();
-            let mut decoder = png::Decoder::new(std::io::BufReader::new(File::open(&path).unwrap()));
-            decoder.set_transformations(png::Transformations::EXPAND);
-            let mut reader = decoder.read_info().unwrap();
-            assert_eq!(reader.info().color_type, colour_type, "{name}");
-            let mut buf = vec![0; reader.output_buffer_size()];
-            let info = reader.next_frame(&mut buf).unwrap();
-            assert_eq!(&buf[..info.buffer_size()], &rgb[..], "{name}");
+        let mut picture = Picture::white((w, h));
+        let mut expected = vec![255u8; 3 * (w * h) as usize];
+        for i in 0..MAX_COLOURS + 100 {
+            let colour = (i as u32) << 8 | 7;
+            picture.put(i, colour, OPAQUE);
+            expected[3 * i..3 * i + 3].copy_from_slice(&unpack(colour));
+            // White is number 0.
+            assert_eq!(picture.is_indexed(), i < MAX_COLOURS - 1, "{i}");
         }
+        // Blending goes on in RGB.
+        let last = (w * h) as usize - 1;
+        picture.put(last, 0, 4);
+        expected[3 * last..].copy_from_slice(&[128, 128, 128]);
+        assert_eq!(picture.to_rgb(), expected);
+        let path = tmp.path().join("many.png");
+        write_png(&path, &picture).unwrap();
+        assert_eq!(decode(&path), (png::ColorType::Rgb, expected));
+    }
+
+    #[test]
+    fn an_indexed_png_decodes_to_the_pictures_pixels() {
+        let tmp = tempfile::tempdir().unwrap();
+        let (w, h) = (80u32, 60u32);
+        let mut picture = Picture::white((w, h));
+        for i in (0..(w * h) as usize).step_by(7) {
+            picture.put(i, 0x0072B2, (i % 8 + 1) as u8);
+        }
+        let path = tmp.path().join("few.png");
+        write_png(&path, &picture).unwrap();
+        assert_eq!(decode(&path), (png::ColorType::Indexed, picture.to_rgb()));
+    }
+
+    /// plotters' own bitmap backend with the alphas quantised as the
+    /// canvas quantises them (and no text cache).
+    struct Reference<'a>(BitMapBackend<'a>);
+
+    impl DrawingBackend for Reference<'_> {
+        type ErrorType = plotters_bitmap::BitMapBackendError;
+        fn get_size(&self) -> (u32, u32) {
+            self.0.get_size()
+        }
+        fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+            self.0.ensure_prepared()
+        }
+        fn present(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+            self.0.present()
+        }
+        fn draw_pixel(
+            &mut self,
+            point: BackendCoord,
+            color: BackendColor,
+        ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+            let alpha = quantise_alpha(color.alpha);
+            if alpha == 0.0 {
+                return Ok(());
+            }
+            self.0.draw_pixel(point, BackendColor { alpha, rgb: color.rgb })
+        }
+        fn draw_line<S: BackendStyle>(
+            &mut self,
+            from: BackendCoord,
+            to: BackendCoord,
+            style: &S,
+        ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+            if (from.0 == to.0 || from.1 == to.1) && style.stroke_width() == 1 {
+                return self.0.draw_line(from, to, style);
+            }
+            rasterizer::draw_line(self, from, to, style)
+        }
+        fn draw_rect<S: BackendStyle>(
+            &mut self,
+            upper_left: BackendCoord,
+            bottom_right: BackendCoord,
+            style: &S,
+            fill: bool,
+        ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+            if fill {
+                return self.0.draw_rect(upper_left, bottom_right, style, fill);
+            }
+            rasterizer::draw_rect(self, upper_left, bottom_right, style, fill)
+        }
+    }
+
+    /// Text, anti-aliased and thick lines, opaque and translucent fills,
+    /// circles and a polygon, as the pictures have them.
+    fn scene<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) {
+        let blue = RGBColor(0, 114, 178);
+        let ink = RGBColor(20, 20, 20);
+        area.draw(&Rectangle::new(
+            [(30, 20), (200, 120)],
+            RGBColor(245, 229, 237).filled(),
+        ))
+        .unwrap();
+        area.draw(&Rectangle::new([(100, 60), (260, 170)], blue.mix(0.5).filled()))
+            .unwrap();
+        area.draw(&Rectangle::new([(5, 5), (290, 190)], Color::stroke_width(&ink, 1)))
+            .unwrap();
+        for k in 0..40 {
+            let (x, y) = (7 * k, 3 * k + 11);
+            area.draw(&PathElement::new(vec![(x, 0), (300 - y, 200)], blue.mix(0.55)))
+                .unwrap();
+        }
+        area.draw(&PathElement::new(
+            vec![(10, 150), (80, 30), (290, 90)],
+            Color::stroke_width(&RGBColor(213, 94, 0), 3),
+        ))
+        .unwrap();
+        area.draw(&PathElement::new(vec![(0, 100), (299, 100)], ink.mix(0.375)))
+            .unwrap();
+        area.draw(&Circle::new((150, 100), 9, Color::stroke_width(&ink, 2)))
+            .unwrap();
+        area.draw(&Circle::new((60, 160), 6, RGBColor(0, 158, 115).filled()))
+            .unwrap();
+        area.draw(&Polygon::new(
+            vec![(200, 20), (280, 40), (230, 80)],
+            RGBColor(230, 159, 0).mix(0.75),
+        ))
+        .unwrap();
+        let font = ("sans-serif", 16).into_font().color(&ink);
+        area.draw(&Text::new("residual (N·mm), σ 0.1", (20, 170), font.clone()))
+            .unwrap();
+        area.draw(&Text::new(
+            "z (mm)",
+            (280, 150),
+            font.transform(FontTransform::Rotate270),
+        ))
+        .unwrap();
+    }
+
+    #[test]
+    fn the_canvas_draws_what_plotters_bitmap_backend_draws() {
+        crate::report::plots::register_font().unwrap();
+        let size = (300u32, 200u32);
+        let mut picture = Picture::white(size);
+        {
+            let root = Canvas::new(&mut picture).into_drawing_area();
+            scene(&root);
+        }
+        // The counts kept while drawing are the picture's.
+        let Pixels::Indexed { ids, palette } = &picture.pixels else {
+            panic!("the scene has fewer than {MAX_COLOURS} colours")
+        };
+        let mut counts = vec![0u32; MAX_COLOURS];
+        ids.iter().for_each(|&i| counts[usize::from(i)] += 1);
+        assert_eq!(palette.counts, counts);
+        let ours = picture.to_rgb();
+        let mut theirs = vec![255u8; ours.len()];
+        {
+            let root = Reference(BitMapBackend::with_buffer(&mut theirs, size)).into_drawing_area();
+            scene(&root);
+            root.present().unwrap();
+        }
+        let drawn = theirs.chunks_exact(3).filter(|p| p != &[255, 255, 255]).count();
+        assert!(drawn > 10_000, "the scene covers much of the picture: {drawn}");
+        // The bitmap backend blends whole rows with a rule of its own that
+        // may round one unit the other way (a channel within 2 after
+        // several blends), and its fast path for a horizontal line drawn
+        // right to left leaves out the line's two ends (a pixel of the
+        // thick circle here), which the canvas draws.
+        let far: Vec<usize> = (0..ours.len() / 3)
+            .filter(|&i| (0..3).any(|k| ours[3 * i + k].abs_diff(theirs[3 * i + k]) > 2))
+            .collect();
+        assert!(far.len() <= 2, "pixels far from plotters' own: {far:?}");
+        // Outside the translucent rectangle (the row rule), the same bytes
+        // but for a few.
+        let in_rect = |i: usize| (100..260).contains(&(i / 3 % 300)) && (60..170).contains(&(i / 3 / 300));
+        let differing = (0..ours.len()).filter(|&i| !in_rect(i) && ours[i] != theirs[i]).count();
+        assert!(
+            differing * 200 < ours.len(),
+            "{differing} of {} channels differ",
+            ours.len()
+        );
     }
 
     #[test]
@@ -528,9 +849,9 @@ mod tests {
         crate::report::plots::register_font().unwrap();
         let size = (240u32, 120u32);
         let draw = || {
-            let mut rgb = vec![255u8; 3 * (size.0 * size.1) as usize];
+            let mut picture = Picture::white(size);
             {
-                let root = Canvas::with_buffer(&mut rgb, size).into_drawing_area();
+                let root = Canvas::new(&mut picture).into_drawing_area();
                 let font = ("sans-serif", 15).into_font().color(&RGBColor(20, 20, 20));
                 root.draw(&Text::new("force (N), σ 0.1", (5, 5), font.clone())).unwrap();
                 root.draw(&Text::new(
@@ -541,7 +862,7 @@ mod tests {
                 .unwrap();
                 root.present().unwrap();
             }
-            rgb
+            picture.to_rgb()
         };
         let first = draw();
         assert!(TEXT_CACHE.with(|c| c.borrow().len()) >= 1);
