@@ -9,6 +9,7 @@
 mod plot_canvas;
 pub mod plot_contact;
 pub mod plot_data;
+mod plot_glyphs;
 pub mod plot_mesh;
 mod plot_page;
 mod plot_style;

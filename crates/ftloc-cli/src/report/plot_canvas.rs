@@ -8,12 +8,11 @@
 //!   (number, colour, alpha) in a small cache, computed once per distinct
 //!   triple. A picture that needs more colours (the timeline, whose
 //!   translucent envelopes overlap) turns into plain RGB from then on;
-//! * [`Canvas`], the plotters backend drawing on it, with a text cache: a
-//!   short string is rasterised once per thread for each font, size and
-//!   colour (the tick labels, axis names and legends repeat from one
-//!   picture to the next) and replayed from its coverage mask; the alpha of
-//!   every partly covered pixel (anti-aliased text and lines) is quantised
-//!   to [`ALPHA_LEVELS`] levels, so that a picture has few colours;
+//! * [`Canvas`], the plotters backend drawing on it: one-pixel lines and
+//!   fills written directly, text from glyphs rasterised once
+//!   ([`super::plot_glyphs`]); the alpha of every partly covered pixel
+//!   (anti-aliased text and lines) is quantised to [`ALPHA_LEVELS`]
+//!   levels, so that a picture has few colours;
 //! * [`write_png`]: an indexed PNG without row filters (the PNG
 //!   specification's advice for palette images) at the fast deflate
 //!   level, or an RGB PNG with adaptive filters. With more than 256
@@ -27,13 +26,10 @@
 //! (a test compares the two). Measured on the contact pictures of a
 //! one-hour press log (benches/RESULTS.md, "Pictures").
 
-use std::cell::RefCell;
-use std::collections::HashMap;
 use std::convert::Infallible;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
-use std::rc::Rc;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -47,36 +43,6 @@ use plotters_backend::{
 pub const ALPHA_LEVELS: f64 = 8.0;
 /// [`ALPHA_LEVELS`] as an integer: the level of an opaque pixel.
 const OPAQUE: u8 = ALPHA_LEVELS as u8;
-/// Strings kept in a thread's text cache (it is emptied when full).
-const TEXT_CACHE_MAX: usize = 2048;
-/// Longest string cached (characters): the labels, names and legends that
-/// repeat; a caption line is made for one picture and drawn uncached.
-const TEXT_CACHE_MAX_CHARS: usize = 48;
-
-/// A string rasterised once: its layout box, colour and the quantised
-/// alpha (in [`ALPHA_LEVELS`] steps) of its pixels, relative to the layout
-/// origin.
-struct Raster {
-    layout: ((i32, i32), (i32, i32)),
-    rgb: (u8, u8, u8),
-    pixels: Vec<(i16, i16, u8)>,
-}
-
-/// What a string's raster depends on.
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
-struct TextKey {
-    text: String,
-    family: String,
-    style: String,
-    size_bits: u64,
-    rgb: (u8, u8, u8),
-    alpha_bits: u64,
-}
-
-thread_local! {
-    static TEXT_CACHE: RefCell<HashMap<TextKey, Rc<Raster>>> = RefCell::new(HashMap::new());
-}
-
 /// The quantised alpha of a pixel (0: not drawn).
 #[cfg(test)]
 fn quantise_alpha(alpha: f64) -> f64 {
@@ -394,6 +360,60 @@ impl Picture {
         }
     }
 
+    /// A one-pixel anti-aliased line from `from` to `to`, neither
+    /// horizontal nor vertical, in `colour` at `alpha`: plotters'
+    /// rasteriser (`plotters_backend::rasterizer::draw_line`, the same
+    /// steps, clipping and coverage: two pixels a column, split by the
+    /// fractional part of the exact ordinate) writing the pixels here
+    /// instead of through the backend's `draw_pixel`.
+    fn line(&mut self, mut from: BackendCoord, mut to: BackendCoord, colour: Packed, alpha: f64) {
+        let steep = (from.0 - to.0).abs() < (from.1 - to.1).abs();
+        if steep {
+            from = (from.1, from.0);
+            to = (to.1, to.0);
+        }
+        if from.0 > to.0 {
+            std::mem::swap(&mut from, &mut to);
+        }
+        let (w, h) = (self.width as i32, self.height as i32);
+        let size_limit = if steep { (h, w) } else { (w, h) };
+        let grad = f64::from(to.1 - from.1) / f64::from(to.0 - from.0);
+        // `floor` without the libm call (no SSE 4.1 in the baseline target).
+        let floor = |v: f64| {
+            let t = v as i64 as f64;
+            if t > v { t - 1.0 } else { t }
+        };
+        let mut put = |(x, y): BackendCoord, b: f64| {
+            let level = alpha_level(alpha * b);
+            if level > 0 {
+                self.put_at(if steep { (y, x) } else { (x, y) }, colour, level);
+            }
+        };
+        let y_step_limit = floor(f64::from(to.1.min(size_limit.1 - 1).max(0) - from.1) / grad) as i32;
+        let batch_start = (f64::from(from.1.min(size_limit.1 - 2).max(0) - from.1) / grad)
+            .abs()
+            .ceil() as i32
+            + from.0;
+        let batch_limit = to.0.min(size_limit.0 - 2).min(from.0 + y_step_limit - 1);
+        let mut y = f64::from(from.1) + f64::from(batch_start - from.0) * grad;
+        for x in batch_start..=batch_limit {
+            let fl = floor(y);
+            put((x, y as i32), 1.0 + fl - y);
+            put((x, y as i32 + 1), y - fl);
+            y += grad;
+        }
+        if to.0 > batch_limit && y < f64::from(to.1) {
+            let x = batch_limit + 1;
+            let fl = floor(y);
+            if 1.0 + fl - y > 1e-5 {
+                put((x, y as i32), 1.0 + fl - y);
+            }
+            if y - fl > 1e-5 && y + 1.0 < f64::from(to.1) {
+                put((x, y as i32 + 1), y - fl);
+            }
+        }
+    }
+
     /// The rectangle `[x0, x1) × [y0, y1)` clipped to the picture.
     fn fill(&mut self, (x0, y0): BackendCoord, (x1, y1): BackendCoord, colour: Packed, level: u8) {
         let clamp = |v: i32, hi: usize| v.clamp(0, hi as i32) as usize;
@@ -414,53 +434,6 @@ impl<'a> Canvas<'a> {
     /// A canvas drawing on `picture`.
     pub fn new(picture: &'a mut Picture) -> Self {
         Self { picture }
-    }
-
-    /// The raster of `text` in `style`, from the cache or made now.
-    fn raster<S: BackendTextStyle>(text: &str, style: &S) -> Result<Rc<Raster>, DrawingErrorKind<Infallible>> {
-        let colour = style.color();
-        let key = TextKey {
-            text: text.to_owned(),
-            family: style.family().as_str().to_owned(),
-            style: style.style().as_str().to_owned(),
-            size_bits: style.size().to_bits(),
-            rgb: colour.rgb,
-            alpha_bits: colour.alpha.to_bits(),
-        };
-        let cached = text.chars().count() <= TEXT_CACHE_MAX_CHARS;
-        if cached && let Some(r) = TEXT_CACHE.with(|c| c.borrow().get(&key).cloned()) {
-            return Ok(r);
-        }
-        let layout = style
-            .layout_box(text)
-            .map_err(|e| DrawingErrorKind::FontError(Box::new(e)))?;
-        let mut pixels = Vec::new();
-        style
-            .draw(text, (0, 0), |x, y, c| {
-                let level = alpha_level(c.alpha);
-                if level > 0 {
-                    pixels.push((x as i16, y as i16, level));
-                }
-                Ok::<(), Infallible>(())
-            })
-            .map_err(|e| DrawingErrorKind::FontError(Box::new(e)))?
-            .map_err(|never| match never {})?;
-        let raster = Rc::new(Raster {
-            layout,
-            rgb: colour.rgb,
-            pixels,
-        });
-        if !cached {
-            return Ok(raster);
-        }
-        TEXT_CACHE.with(|c| {
-            let mut cache = c.borrow_mut();
-            if cache.len() >= TEXT_CACHE_MAX {
-                cache.clear();
-            }
-            cache.insert(key, Rc::clone(&raster));
-        });
-        Ok(raster)
     }
 }
 
@@ -490,8 +463,9 @@ impl DrawingBackend for Canvas<'_> {
         Ok(())
     }
 
-    /// Horizontal and vertical one-pixel lines filled directly; others
-    /// through plotters' rasteriser and [`Self::draw_pixel`].
+    /// One-pixel lines drawn directly (horizontal and vertical ones as
+    /// fills, others by [`Picture::line`]); wider ones by plotters'
+    /// rasteriser (as polygons).
     fn draw_line<S: BackendStyle>(
         &mut self,
         from: BackendCoord,
@@ -505,6 +479,13 @@ impl DrawingBackend for Canvas<'_> {
                 let (y0, y1) = (from.1.min(to.1), from.1.max(to.1));
                 self.picture
                     .fill((x0, y0), (x1 + 1, y1 + 1), pack(style.color().rgb), level);
+            }
+            return Ok(());
+        }
+        if style.stroke_width() == 1 {
+            let colour = style.color();
+            if colour.alpha > 0.0 {
+                self.picture.line(from, to, pack(colour.rgb), colour.alpha);
             }
             return Ok(());
         }
@@ -533,18 +514,29 @@ impl DrawingBackend for Canvas<'_> {
     }
 
     /// plotters' default text drawing (anchor, rotation, clipping to the
-    /// canvas), the glyphs from the cache.
+    /// canvas); the embedded font's glyphs from the cache of
+    /// [`super::plot_glyphs`], any other font through plotters.
     fn draw_text<S: BackendTextStyle>(
         &mut self,
         text: &str,
         style: &S,
         pos: BackendCoord,
     ) -> Result<(), DrawingErrorKind<Infallible>> {
-        if style.color().alpha == 0.0 {
+        let colour = style.color();
+        if colour.alpha == 0.0 {
             return Ok(());
         }
-        let raster = Self::raster(text, style)?;
-        let ((min_x, min_y), (max_x, max_y)) = raster.layout;
+        let embedded = style.family().as_str() == "sans-serif" && style.style().as_str() == "normal";
+        let layout = match embedded
+            .then(|| super::plot_glyphs::layout_box(style.size(), text))
+            .flatten()
+        {
+            Some(layout) => layout,
+            None => style
+                .layout_box(text)
+                .map_err(|e| DrawingErrorKind::FontError(Box::new(e)))?,
+        };
+        let ((min_x, min_y), (max_x, max_y)) = layout;
         let (width, height) = (max_x - min_x, max_y - min_y);
         let anchor = style.anchor();
         let dx = match anchor.h_pos {
@@ -558,12 +550,25 @@ impl DrawingBackend for Canvas<'_> {
             VPos::Bottom => -height,
         };
         let transform: FontTransform = style.transform();
-        let colour = pack(raster.rgb);
-        for &(x, y, level) in &raster.pixels {
-            let (x, y) = transform.transform(i32::from(x) + dx - min_x, i32::from(y) + dy - min_y);
-            self.picture.put_at((pos.0 + x, pos.1 + y), colour, level);
+        let rgb = pack(colour.rgb);
+        let picture = &mut *self.picture;
+        let mut put = |x: i32, y: i32, coverage: f64| {
+            let level = alpha_level(colour.alpha * coverage);
+            if level > 0 {
+                let (x, y) = transform.transform(x + dx - min_x, y + dy - min_y);
+                picture.put_at((pos.0 + x, pos.1 + y), rgb, level);
+            }
+        };
+        if embedded && super::plot_glyphs::draw(style.size(), text, |x, y, c| put(x, y, f64::from(c))) {
+            return Ok(());
         }
-        Ok(())
+        style
+            .draw(text, (0, 0), |x, y, c| {
+                put(x, y, c.alpha / colour.alpha);
+                Ok::<(), Infallible>(())
+            })
+            .map_err(|e| DrawingErrorKind::FontError(Box::new(e)))?
+            .map_err(|never| match never {})
     }
 }
 
@@ -845,7 +850,48 @@ mod tests {
     }
 
     #[test]
-    fn cached_text_draws_the_same_pixels_again() {
+    fn text_from_cached_glyphs_is_plotters_text_pixel_for_pixel() {
+        crate::report::plots::register_font().unwrap();
+        let size = (420u32, 160u32);
+        fn text<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) {
+            let ink = RGBColor(20, 20, 20);
+            for (i, (px, words)) in [
+                (13, "AVATAR Te ffi 0.125 -3.5e-2"),
+                (16, "|m − p × f|, σ 1.6 mm"),
+                (26, "Contact 17 of 1799: t = 8.51 s"),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let font = ("sans-serif", px).into_font().color(&ink);
+                area.draw(&Text::new(words, (4, 4 + 40 * i as i32), font)).unwrap();
+            }
+            let rotated = ("sans-serif", 16)
+                .into_font()
+                .color(&RGBColor(0, 114, 178))
+                .transform(FontTransform::Rotate270);
+            area.draw(&Text::new("z (mm), frame sensor", (400, 150), rotated))
+                .unwrap();
+            let centred = ("sans-serif", 19)
+                .into_font()
+                .color(&ink.mix(0.5))
+                .pos(plotters::style::text_anchor::Pos::new(HPos::Center, VPos::Center));
+            area.draw(&Text::new("centred, half ink", (200, 140), centred)).unwrap();
+        }
+        let mut picture = Picture::white(size);
+        text(&Canvas::new(&mut picture).into_drawing_area());
+        let mut theirs = vec![255u8; 3 * (size.0 * size.1) as usize];
+        {
+            let root = Reference(BitMapBackend::with_buffer(&mut theirs, size)).into_drawing_area();
+            text(&root);
+            root.present().unwrap();
+        }
+        assert!(theirs.iter().filter(|&&v| v < 128).count() > 2000, "ink was drawn");
+        assert!(picture.to_rgb() == theirs, "the same pixels as plotters' text");
+    }
+
+    #[test]
+    fn text_from_cached_glyphs_draws_the_same_pixels_again() {
         crate::report::plots::register_font().unwrap();
         let size = (240u32, 120u32);
         let draw = || {
@@ -865,7 +911,6 @@ mod tests {
             picture.to_rgb()
         };
         let first = draw();
-        assert!(TEXT_CACHE.with(|c| c.borrow().len()) >= 1);
         let second = draw();
         assert_eq!(first, second);
         // Ink was drawn, in a few levels of grey.
