@@ -13,9 +13,8 @@
 //!   ([`super::plot_glyphs`]); the alpha of every partly covered pixel
 //!   (anti-aliased text and lines) is quantised to [`ALPHA_LEVELS`]
 //!   levels, so that a picture has few colours;
-//! * [`write_png`]: an indexed PNG without row filters (the PNG
-//!   specification's advice for palette images) at the fast deflate
-//!   level, or an RGB PNG with adaptive filters. With more than 256
+//! * [`write_png`]: an indexed PNG with the Paeth row filter at the fast
+//!   deflate level, or an RGB PNG with adaptive filters. With more than 256
 //!   colours (a contact picture has a few hundred to a few thousand, from
 //!   anti-aliased edges crossing), the 256 most frequent make the palette
 //!   and each rarer one (a few pixels each) takes the nearest of them.
@@ -326,32 +325,6 @@ impl Picture {
         }
     }
 
-    /// Pixels `start..end` of one row in `colour` at `level`.
-    fn put_span(&mut self, start: usize, end: usize, colour: Packed, level: u8) {
-        if level >= OPAQUE
-            && let Pixels::Indexed { ids, palette } = &mut self.pixels
-            && let Some(id) = palette.id(colour)
-        {
-            let span = &mut ids[start..end];
-            // Sixteen pixels at a time where they are one colour.
-            let mut blocks = span.chunks_exact(16);
-            for block in &mut blocks {
-                let first = block[0];
-                if block.iter().fold(0, |acc, &i| acc | (i ^ first)) == 0 {
-                    palette.recount(first, id, 16);
-                } else {
-                    block.iter().for_each(|&old| palette.recount(old, id, 1));
-                }
-            }
-            blocks.remainder().iter().for_each(|&old| palette.recount(old, id, 1));
-            span.fill(id);
-            return;
-        }
-        for i in start..end {
-            self.put(i, colour, level);
-        }
-    }
-
     /// `(x, y)` in `colour` at `level`, if it is inside the picture.
     #[inline]
     fn put_at(&mut self, (x, y): BackendCoord, colour: Packed, level: u8) {
@@ -419,8 +392,32 @@ impl Picture {
         let clamp = |v: i32, hi: usize| v.clamp(0, hi as i32) as usize;
         let (x0, x1) = (clamp(x0, self.width), clamp(x1, self.width));
         let (y0, y1) = (clamp(y0, self.height), clamp(y1, self.height));
+        let width = self.width;
+        if level >= OPAQUE
+            && let Pixels::Indexed { ids, palette } = &mut self.pixels
+            && let Some(id) = palette.id(colour)
+        {
+            for y in y0..y1 {
+                let span = &mut ids[y * width + x0..y * width + x1];
+                // Sixteen pixels at a time where they are one colour.
+                let mut blocks = span.chunks_exact(16);
+                for block in &mut blocks {
+                    let first = block[0];
+                    if block.iter().fold(0, |acc, &i| acc | (i ^ first)) == 0 {
+                        palette.recount(first, id, 16);
+                    } else {
+                        block.iter().for_each(|&old| palette.recount(old, id, 1));
+                    }
+                }
+                blocks.remainder().iter().for_each(|&old| palette.recount(old, id, 1));
+                span.fill(id);
+            }
+            return;
+        }
         for y in y0..y1 {
-            self.put_span(y * self.width + x0, y * self.width + x1, colour, level);
+            for i in y * width + x0..y * width + x1 {
+                self.put(i, colour, level);
+            }
         }
     }
 }
@@ -575,7 +572,7 @@ impl DrawingBackend for Canvas<'_> {
 /// A drawing area on a [`Canvas`].
 pub type Area<'a> = DrawingArea<Canvas<'a>, Shift>;
 
-/// Writes `picture` as a PNG: indexed without row filters while it is
+/// Writes `picture` as a PNG: indexed with the Paeth filter while it is
 /// drawn by colour number, else RGB with adaptive filters; fast deflate in
 /// both cases (module docs).
 ///
@@ -593,7 +590,14 @@ pub fn write_png(path: &Path, picture: &Picture) -> anyhow::Result<()> {
                 let (colours, indices) = palette.reduce(ids);
                 encoder.set_color(png::ColorType::Indexed);
                 encoder.set_palette(colours);
-                encoder.set_filter(png::FilterType::NoFilter);
+                // Paeth, against the PNG specification's advice for
+                // palette images (tuned for zlib): the fast deflate codes
+                // runs of zeros best, and the filter turns the shaded
+                // areas, grid and repeated rows into zeros. Measured on
+                // the 311 pictures of a 10-minute press log: 74.4 MB
+                // without a filter, Sub 65.0, Up 57.5, Paeth 49.5, at the
+                // same time within the noise (benches/RESULTS.md).
+                encoder.set_filter(png::FilterType::Paeth);
                 encoder.set_adaptive_filter(png::AdaptiveFilterType::NonAdaptive);
                 std::borrow::Cow::Owned(indices)
             }
