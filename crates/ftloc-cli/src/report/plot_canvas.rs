@@ -762,8 +762,8 @@ mod tests {
         }
     }
 
-    /// Text, anti-aliased and thick lines, opaque and translucent fills,
-    /// circles and a polygon, as the pictures have them.
+    /// Anti-aliased and thick lines, opaque and translucent fills, circles
+    /// and a polygon, as the pictures have them (text: `plot_glyphs`).
     fn scene<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) {
         let blue = RGBColor(0, 114, 178);
         let ink = RGBColor(20, 20, 20);
@@ -795,15 +795,6 @@ mod tests {
         area.draw(&Polygon::new(
             vec![(200, 20), (280, 40), (230, 80)],
             RGBColor(230, 159, 0).mix(0.75),
-        ))
-        .unwrap();
-        let font = ("sans-serif", 16).into_font().color(&ink);
-        area.draw(&Text::new("residual (N·mm), σ 0.1", (20, 170), font.clone()))
-            .unwrap();
-        area.draw(&Text::new(
-            "z (mm)",
-            (280, 150),
-            font.transform(FontTransform::Rotate270),
         ))
         .unwrap();
     }
@@ -851,47 +842,6 @@ mod tests {
             "{differing} of {} channels differ",
             ours.len()
         );
-    }
-
-    #[test]
-    fn text_from_cached_glyphs_is_plotters_text_pixel_for_pixel() {
-        crate::report::plots::register_font().unwrap();
-        let size = (420u32, 160u32);
-        fn text<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) {
-            let ink = RGBColor(20, 20, 20);
-            for (i, (px, words)) in [
-                (13, "AVATAR Te ffi 0.125 -3.5e-2"),
-                (16, "|m − p × f|, σ 1.6 mm"),
-                (26, "Contact 17 of 1799: t = 8.51 s"),
-            ]
-            .into_iter()
-            .enumerate()
-            {
-                let font = ("sans-serif", px).into_font().color(&ink);
-                area.draw(&Text::new(words, (4, 4 + 40 * i as i32), font)).unwrap();
-            }
-            let rotated = ("sans-serif", 16)
-                .into_font()
-                .color(&RGBColor(0, 114, 178))
-                .transform(FontTransform::Rotate270);
-            area.draw(&Text::new("z (mm), frame sensor", (400, 150), rotated))
-                .unwrap();
-            let centred = ("sans-serif", 19)
-                .into_font()
-                .color(&ink.mix(0.5))
-                .pos(plotters::style::text_anchor::Pos::new(HPos::Center, VPos::Center));
-            area.draw(&Text::new("centred, half ink", (200, 140), centred)).unwrap();
-        }
-        let mut picture = Picture::white(size);
-        text(&Canvas::new(&mut picture).into_drawing_area());
-        let mut theirs = vec![255u8; 3 * (size.0 * size.1) as usize];
-        {
-            let root = Reference(BitMapBackend::with_buffer(&mut theirs, size)).into_drawing_area();
-            text(&root);
-            root.present().unwrap();
-        }
-        assert!(theirs.iter().filter(|&&v| v < 128).count() > 2000, "ink was drawn");
-        assert!(picture.to_rgb() == theirs, "the same pixels as plotters' text");
     }
 
     #[test]
