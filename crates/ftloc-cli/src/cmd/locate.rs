@@ -282,12 +282,13 @@ pub fn locate_with(
     }
     let rotating = config.payload.is_some_and(|p| p.inertia_kgm2.is_none()) && (motion.imu || motion.pose);
     let mut locator = ContactLocator::new(config).context("invalid settings")?;
-    match plot.as_deref_mut() {
-        Some(p) => p.attach(&mut locator),
-        // Detection goes on while the events are fitted; when no thread can
-        // be started, the fits stay on this one.
-        None => locator.fit_in_background().unwrap_or(()),
+    if let Some(p) = plot.as_deref_mut() {
+        p.attach(&mut locator);
     }
+    // Detection goes on while the events are fitted (the plot collector
+    // keeps the samples back to the earliest result still being fitted);
+    // when no thread can be started, the fits stay on this one.
+    locator.fit_in_background().unwrap_or(());
     let mut results: Vec<ContactResult> = Vec::new();
     let (mut samples, mut first_secs, mut last_secs) = (0u64, f64::NAN, f64::NAN);
     // The samples come in batches: no move of each one through the layers

@@ -469,6 +469,36 @@ mod tests {
     }
 
     #[test]
+    fn fits_in_the_background_give_the_same_pictures_data() {
+        let samples = presses(30);
+        let config = ftloc_core::LocateConfig::default();
+        let run = |background: bool| {
+            let mut locator = ContactLocator::new(config).unwrap();
+            let mut collector = PlotCollector::new(config.use_differences);
+            collector.attach(&mut locator);
+            if background {
+                locator.fit_in_background().unwrap();
+            }
+            for s in &samples {
+                let r = locator.push(s).unwrap();
+                collector.after_push(&mut locator, r.iter());
+            }
+            let late: Vec<_> = locator
+                .finish()
+                .unwrap()
+                .into_iter()
+                .chain(std::iter::from_fn(|| locator.pop_ready()))
+                .collect();
+            collector.after_push(&mut locator, late.iter());
+            collector.finish()
+        };
+        let (here, behind) = (run(false), run(true));
+        assert_eq!(here.contacts.len(), 15);
+        assert_eq!(format!("{:?}", here.contacts), format!("{:?}", behind.contacts));
+        assert_eq!(format!("{:?}", here.timeline), format!("{:?}", behind.timeline));
+    }
+
+    #[test]
     fn margins_grow_with_the_event_within_bounds() {
         assert_eq!(margin_secs(0.01), MARGIN_MIN_SECS);
         assert!((margin_secs(0.8) - 0.2).abs() < 1e-12);
