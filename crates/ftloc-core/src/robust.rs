@@ -705,6 +705,135 @@ mod tests {
         assert!(SymmetricEigen::new(covariance).eigenvalues.min() > 0.0);
     }
 
+    /// `[v]×` column by column, `[v]× eⱼ = v × eⱼ` (not [`skew`]).
+    fn cross_matrix(v: &Vector3<f64>) -> Matrix3<f64> {
+        Matrix3::from_columns(&[v.cross(&Vector3::x()), v.cross(&Vector3::y()), v.cross(&Vector3::z())])
+    }
+
+    /// The sandwich `H⁻¹ G H⁻¹` of the module docs written out sample by
+    /// sample from the 6×6 noise covariance, independently of
+    /// `sandwich_covariance`: `W = (B Σ Bᵀ)⁻¹` with `B = [-[p]×, I]`, the
+    /// errors-in-variables term `E[[e]×ᵀ W [e]×] = Σₖ [Lₖ]×ᵀ W [Lₖ]×` for
+    /// `e = L z`, `L Lᵀ = Σf`, and the `3n/(3n-3)` factor.
+    fn sandwich_by_hand(
+        ws: &[Wrench],
+        weights: &[f64],
+        p: &Vector3<f64>,
+        noise: &NoiseModel,
+        bias_correction: bool,
+    ) -> Matrix3<f64> {
+        let sigma = noise.covariance();
+        let mut b = nalgebra::Matrix3x6::zeros();
+        b.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-cross_matrix(p)));
+        b.fixed_view_mut::<3, 3>(0, 3).copy_from(&Matrix3::identity());
+        let w = (b * sigma * b.transpose()).try_inverse().unwrap();
+        let sf: Matrix3<f64> = sigma.fixed_view::<3, 3>(0, 0).into_owned();
+        let l = nalgebra::Cholesky::new(sf).unwrap().l();
+        let eiv: Matrix3<f64> = (0..3)
+            .map(|k| {
+                let c = cross_matrix(&l.column(k).into_owned());
+                c.transpose() * w * c
+            })
+            .sum();
+        let (mut h, mut g, mut n) = (Matrix3::zeros(), Matrix3::zeros(), 0.0);
+        for (x, &omega) in ws.iter().zip(weights) {
+            if omega == 0.0 {
+                continue;
+            }
+            let j = cross_matrix(&x.force);
+            let mut a = j.transpose() * w * j;
+            if bias_correction {
+                a -= eiv;
+            }
+            let r = x.torque - p.cross(&x.force);
+            h += omega * a;
+            g += omega * omega * r.dot(&(w * r)) / 3.0 * a;
+            n += 1.0;
+        }
+        let h_inv = h.try_inverse().unwrap();
+        h_inv * (g * (3.0 * n / (3.0 * n - 3.0))) * h_inv
+    }
+
+    #[test]
+    fn the_reported_covariance_is_the_sandwich_of_the_final_fit() {
+        // Few samples (8 kept: the factor 3n/(3n-3) is 24/21), correlated
+        // force/torque noise, two gross outliers (weight 0, not counted in
+        // n), bias correction on and off: the reported covariance is the
+        // sandwich at the reported point with the reported weights, to
+        // rounding.
+        let mut rng = Rng::new(31);
+        let mut l = nalgebra::Matrix6::zeros();
+        let scale = [0.05, 0.04, 0.06, 0.004, 0.003, 0.005];
+        for i in 0..6 {
+            for j in 0..=i {
+                l[(i, j)] = scale[i] * if i == j { 1.0 } else { 0.4 * rng.gaussian() };
+            }
+        }
+        let noise = NoiseModel::from_covariance(l * l.transpose()).unwrap();
+        assert!(noise.cross_covariance().norm() > 0.1 * noise.torque_covariance().norm().sqrt() * 0.05);
+        let sampler = NoiseSampler::new(&noise);
+        let mut ws = sampler.add_all(&mut rng, &exact_wrenches(&TRUTH, &cone(10, 40.0)));
+        ws[3].torque += Vector3::new(0.3, -0.2, 0.1);
+        ws[7].torque += Vector3::new(-0.2, 0.4, 0.2);
+        for bias_correction in [true, false] {
+            let config = RobustConfig {
+                lsq: lsq::LsqConfig {
+                    bias_correction,
+                    ..lsq::LsqConfig::new(noise)
+                },
+                ..RobustConfig::new(noise)
+            };
+            let r = estimate(&ws, &config).unwrap();
+            assert_eq!((r.weights[3], r.weights[7]), (0.0, 0.0), "the outliers are dropped");
+            assert_eq!(r.weights.iter().filter(|w| **w == 1.0).count(), 8);
+            let p = r.estimate.point.unwrap();
+            let expected = sandwich_by_hand(&ws, &r.weights, &p, &noise, bias_correction);
+            let reported = r.estimate.covariance.unwrap();
+            assert!(
+                (reported - expected).norm() <= 1e-9 * expected.norm(),
+                "bias correction {bias_correction}: {reported} vs {expected}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_sandwich_sd_above_max_std_withholds_the_point() {
+        // The noise model understates the noise 3× (sd): the sandwich sd is
+        // about 3× the model's. A loss and gate wide enough to keep every
+        // sample keep the model sd of each refit near that of least squares,
+        // so the refits all report a point; `max_std_m` at 1.7× the model sd
+        // lies between the two, and only the sandwich's sd withholds the point.
+        let model = NoiseModel::isotropic(0.02, 0.002).unwrap();
+        let sampler = NoiseSampler::new(&model.scaled(9.0));
+        let mut rng = Rng::new(41);
+        let ws = sampler.add_all(&mut rng, &exact_wrenches(&TRUTH, &cone(60, 10.0)));
+        let wide = |max_std_m: f64| RobustConfig {
+            lsq: lsq::LsqConfig {
+                observability: lsq::Observability {
+                    min_spread_deg: 1.0,
+                    max_std_m,
+                },
+                ..lsq::LsqConfig::new(model)
+            },
+            loss: RobustLoss::Tukey { c: 60.0 },
+            inlier_chi2: 3600.0,
+            pitch_chi2: None,
+            ..RobustConfig::new(model)
+        };
+        let model_std = lsq::estimate(&ws, &wide(1.0).lsq).unwrap().diagnostics.weakest_std_m;
+        let open = estimate(&ws, &wide(1.0)).unwrap();
+        assert!(open.weights.iter().all(|w| *w == 1.0));
+        let sandwich_std = open.estimate.diagnostics.weakest_std_m;
+        assert!(sandwich_std > 2.4 * model_std, "{sandwich_std} vs model {model_std}");
+        let strict = wide(1.7 * model_std);
+        let lsq_fit = lsq::estimate(&ws, &strict.lsq).unwrap();
+        assert!(lsq_fit.point.is_some());
+        let r = estimate(&ws, &strict).unwrap();
+        assert!(r.estimate.point.is_none() && r.estimate.covariance.is_none());
+        assert!(!r.estimate.diagnostics.observable);
+        assert!(r.estimate.diagnostics.weakest_std_m > strict.lsq.observability.max_std_m);
+    }
+
     #[test]
     fn the_weakest_direction_and_max_std_come_from_the_reported_covariance() {
         // The noise model understates the noise (true sd ×2): the sandwich sd
@@ -904,6 +1033,205 @@ mod tests {
             assert_eq!(x, b.below(13));
             assert!(x < 13);
         }
+    }
+
+    #[test]
+    fn the_pitch_statistic_is_normalised_by_the_scatter_of_the_pitch() {
+        // Torque noise correlated with the force noise, `δm = A δf + ε` with
+        // `A = -½ (|m|/|f|) f̂ m̂ᵀ`: the cross term `2 mᵀΣfm f` then cancels
+        // most of the others. The statistic's variance `h²/stat` at a small
+        // pitch matches the scatter of the pitch `f·m/|f|²` over 4000 noisy
+        // copies of the contact's wrench (relative sd of a sample variance
+        // √(2/4000) = 2.2 %: 10 % is 4.5 sd); with the cross term's sign
+        // flipped it would be several times larger.
+        let force = Vector3::new(2.0, -1.0, -7.0);
+        let w0 = Wrench::from_point_force(&TRUTH, &force);
+        let (f_hat, m_hat) = (force.normalize(), w0.torque.normalize());
+        let a = -0.5 * w0.torque.norm() / force.norm() * f_hat * m_hat.transpose();
+        let (sf2, se2) = (0.05f64.powi(2), 0.0005f64.powi(2));
+        let mut cov = nalgebra::Matrix6::zeros();
+        cov.fixed_view_mut::<3, 3>(0, 0).copy_from(&(sf2 * Matrix3::identity()));
+        cov.fixed_view_mut::<3, 3>(0, 3).copy_from(&(sf2 * a.transpose()));
+        cov.fixed_view_mut::<3, 3>(3, 0).copy_from(&(sf2 * a));
+        cov.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(sf2 * a * a.transpose() + se2 * Matrix3::identity()));
+        let noise = NoiseModel::from_covariance(cov).unwrap();
+        let sampler = NoiseSampler::new(&noise);
+        let mut rng = Rng::new(47);
+        let pitches: Vec<f64> = (0..4000)
+            .map(|_| {
+                let w = sampler.add(&mut rng, &w0);
+                w.force.dot(&w.torque) / w.force.norm_squared()
+            })
+            .collect();
+        let mean = pitches.iter().sum::<f64>() / pitches.len() as f64;
+        let scatter = pitches.iter().map(|h| (h - mean).powi(2)).sum::<f64>() / (pitches.len() - 1) as f64;
+        let h = 1e-6;
+        let twisted = Wrench::new(w0.force, w0.torque + h * w0.force);
+        let predicted = h * h / pitch_statistic(&twisted, &noise);
+        assert!(
+            (predicted / scatter - 1.0).abs() < 0.1,
+            "{predicted} vs scatter {scatter}"
+        );
+        let cross = 2.0 * w0.torque.dot(&(noise.cross_covariance() * force)) / force.norm_squared().powi(2);
+        assert!(
+            cross.abs() > 2.0 * predicted,
+            "the cross term matters: {cross} vs {predicted}"
+        );
+    }
+
+    #[test]
+    fn gross_outliers_are_left_out_from_the_consensus_refit_on() {
+        // 30 samples of the contact and 20 with torques far off it, each a
+        // point force elsewhere (the torque error orthogonal to the force:
+        // no pitch, so the pitch gate keeps them): the consensus set's refit
+        // starts the IRLS at the contact, and the outliers end with weight 0
+        // (Tukey redescends to 0: from a start among the outliers nothing
+        // would be kept, and a refit on the outliers fixes no point).
+        let noise = NoiseModel::isotropic(0.03, 0.002).unwrap();
+        let sampler = NoiseSampler::new(&noise);
+        let mut rng = Rng::new(43);
+        let mut ws = sampler.add_all(&mut rng, &exact_wrenches(&TRUTH, &cone(50, 30.0)));
+        for (_, w) in ws.iter_mut().enumerate().filter(|(i, _)| i % 5 == 1 || i % 5 == 3) {
+            let error = Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 0.5;
+            let along = w.force.normalize();
+            w.torque += error - along * along.dot(&error);
+        }
+        let r = estimate(&ws, &RobustConfig::new(noise)).unwrap();
+        for (i, w) in r.weights.iter().enumerate() {
+            let outlier = i % 5 == 1 || i % 5 == 3;
+            assert_eq!(*w, if outlier { 0.0 } else { 1.0 }, "sample {i}: {:?}", r.weights);
+        }
+        let nees = r.estimate.nees(&TRUTH).unwrap();
+        assert!(nees < 16.27, "NEES {nees}");
+    }
+
+    #[test]
+    fn ransac_starts_at_the_contact_whatever_the_order_of_the_outliers() {
+        // 40 % gross outliers: the least MSAC cost is the contact's, in any
+        // order of the samples (the cost is a sum: the first or the last
+        // sample being an outlier changes nothing). A RANSAC start among
+        // the outliers would be centimetres off (torque errors of 0.5 N·m
+        // on 4-10 N); the contact's is within a millimetre or so.
+        let noise = NoiseModel::isotropic(0.03, 0.002).unwrap();
+        let sampler = NoiseSampler::new(&noise);
+        let mut rng = Rng::new(67);
+        let mut ws = sampler.add_all(&mut rng, &exact_wrenches(&TRUTH, &cone(50, 30.0)));
+        for (_, w) in ws.iter_mut().enumerate().filter(|(i, _)| i % 5 == 0 || i % 5 == 3) {
+            w.torque += Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 0.5;
+        }
+        let config = RobustConfig::new(noise);
+        let candidates: Vec<usize> = (0..ws.len()).collect();
+        for _ in 0..5 {
+            let start = ransac(&ws, &candidates, &config).unwrap();
+            assert!((start - TRUTH).norm() < 0.005, "start {start} vs {TRUTH}");
+            ws.rotate_left(1);
+        }
+        // All candidates without a force: no hypothesis, and no point.
+        let none = vec![Wrench::default(); 3];
+        assert!(ransac(&none, &[], &config).is_none());
+        assert!(matches!(estimate(&none, &config), Err(CoreError::TooFewSamples { .. })));
+    }
+
+    #[test]
+    fn without_a_point_the_inliers_are_the_samples_with_weight() {
+        // Parallel forces fix only the line; the two samples without a force
+        // are no candidates (weight 0) and no inliers.
+        let noise = NoiseModel::isotropic(0.01, 0.001).unwrap();
+        let forces: Vec<Vector3<f64>> = [3.0, 5.0, 8.0, 4.0, 6.0]
+            .iter()
+            .map(|k| Vector3::new(0.0, 0.0, -k))
+            .collect();
+        let mut ws = exact_wrenches(&TRUTH, &forces);
+        ws.insert(2, Wrench::default());
+        ws.push(Wrench::default());
+        let r = estimate(&ws, &RobustConfig::new(noise)).unwrap();
+        assert!(r.estimate.point.is_none());
+        assert_eq!(r.weights, vec![1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0]);
+        assert_eq!(r.inliers, 5);
+        assert!((r.outlier_fraction - 2.0 / 7.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn exact_residuals_fall_back_to_the_model_covariance() {
+        // A contact at the sensor's origin without noise: the torques are
+        // exactly 0, so is the estimate and every residual, and the sandwich
+        // is exactly 0. The point is still reported, with the refit's model
+        // covariance.
+        let noise = NoiseModel::isotropic(0.02, 0.002).unwrap();
+        let config = RobustConfig::new(noise);
+        let ws = exact_wrenches(&Vector3::zeros(), &cone(20, 30.0));
+        let r = estimate(&ws, &config).unwrap();
+        assert_eq!(r.estimate.point, Some(Vector3::zeros()));
+        let model = lsq::estimate(&ws, &config.lsq).unwrap().covariance.unwrap();
+        assert!((r.estimate.covariance.unwrap() - model).norm() <= 1e-12 * model.norm());
+        assert!(r.estimate.diagnostics.observable);
+    }
+
+    #[test]
+    fn the_weakest_std_is_the_largest_eigenvalue_in_every_orientation() {
+        // Wide cones about several axes: wherever the decomposition puts
+        // the largest eigenvalue of the covariance, the weakest sd and
+        // direction are its.
+        let noise = NoiseModel::isotropic(0.02, 0.002).unwrap();
+        let sampler = NoiseSampler::new(&noise);
+        let mut rng = Rng::new(59);
+        let mut not_first = 0;
+        for axis in [
+            Vector3::new(0.0, 1.2, 0.0),
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.4, -0.8, 0.3),
+            Vector3::new(0.0, 0.0, 0.0),
+        ] {
+            let rotation = nalgebra::Rotation3::from_scaled_axis(axis);
+            let forces: Vec<Vector3<f64>> = cone(30, 80.0).iter().map(|f| rotation * f).collect();
+            let ws = sampler.add_all(&mut rng, &exact_wrenches(&TRUTH, &forces));
+            let r = estimate(&ws, &RobustConfig::new(noise)).unwrap();
+            let covariance = r.estimate.covariance.unwrap();
+            let eigen = SymmetricEigen::new(covariance);
+            let largest = eigen.eigenvalues.max();
+            not_first += usize::from(eigen.eigenvalues.imax() != 0);
+            let d = &r.estimate.diagnostics;
+            assert!((d.weakest_std_m - largest.sqrt()).abs() <= 1e-9 * largest.sqrt());
+            assert!((covariance * d.weakest_direction - largest * d.weakest_direction).norm() <= 1e-6 * largest);
+        }
+        assert!(
+            not_first > 0,
+            "some decomposition puts the largest eigenvalue elsewhere than first"
+        );
+    }
+
+    #[test]
+    fn the_generator_is_splitmix64() {
+        // The published outputs of SplitMix64 from state 0 (Vigna's
+        // reference implementation, splitmix64.c).
+        let mut g = SplitMix64(0);
+        assert_eq!(
+            [g.next_u64(), g.next_u64(), g.next_u64()],
+            [0xE220_A839_7B1D_CDAF, 0x6E78_9E6A_A1B9_65F4, 0x06C4_5D18_8009_454F]
+        );
+    }
+
+    #[test]
+    fn two_samples_are_enough_and_fewer_are_an_error() {
+        let noise = NoiseModel::isotropic(0.01, 0.001).unwrap();
+        let config = RobustConfig::new(noise);
+        let ws = exact_wrenches(&TRUTH, &[Vector3::new(1.0, 0.0, -5.0), Vector3::new(-2.0, 1.0, -4.0)]);
+        for n in 0..2 {
+            assert!(
+                matches!(
+                    estimate(&ws[..n], &config),
+                    Err(CoreError::TooFewSamples { needed: 2, got }) if got == n
+                ),
+                "{n} samples"
+            );
+        }
+        let r = estimate(&ws, &config).unwrap();
+        assert_eq!(r.weights.len(), 2);
+        assert!(r.weights.iter().all(|w| *w > 0.0), "{:?}", r.weights);
+        // Two samples fix the point (3 degrees of freedom left), with a
+        // sandwich covariance of their 6 residuals.
+        assert!(r.estimate.point.is_some() && r.estimate.covariance.is_some());
     }
 
     #[test]
