@@ -1091,6 +1091,46 @@ mod tests {
     }
 
     #[test]
+    fn the_solve_refuses_every_normal_matrix_that_is_not_positive_definite() {
+        // Two negative eigenvalues and one positive: `det H > 0`, and either
+        // the sum of the principal minors is positive (`-1, -1, 0.1`: only
+        // the trace is negative) or the trace is (`-1, -1, 3`: only the sum
+        // of the minors is negative). Each invariant alone must refuse the
+        // fast inverse, on the diagonal in every order and rotated, and the
+        // eigen path then refuses the point. A definite matrix of the same
+        // sizes is solved, `H p = -g`.
+        let rotation = nalgebra::Rotation3::from_scaled_axis(Vector3::new(0.3, -0.5, 0.7));
+        let g = Vector3::new(0.2, -0.1, 0.4);
+        for values in [
+            [-1.0, -1.0, 0.1],
+            [-1.0, -1.0, 3.0],
+            [-0.5, -2.0, 0.2],
+            [-0.5, -2.0, 4.0],
+        ] {
+            for shift in 0..3 {
+                let d = Vector3::new(values[shift], values[(shift + 1) % 3], values[(shift + 2) % 3]);
+                for h in [
+                    Matrix3::from_diagonal(&d),
+                    rotation * Matrix3::from_diagonal(&d) * rotation.transpose(),
+                ] {
+                    let mut system = NormalSystem { h, g, eigen: None };
+                    assert!(system.certain_inverse().is_none(), "{h}");
+                    assert!(system.solve_full().is_none(), "{h}");
+                    let d = d.map(f64::abs);
+                    let definite = rotation * Matrix3::from_diagonal(&d) * rotation.transpose();
+                    let mut system = NormalSystem {
+                        h: definite,
+                        g,
+                        eigen: None,
+                    };
+                    let p = system.solve_full().unwrap();
+                    assert!((definite * p + g).norm() < 1e-12);
+                }
+            }
+        }
+    }
+
+    #[test]
     fn a_badly_conditioned_but_definite_system_is_still_solved() {
         // Noise-free forces within θ ≈ 1e-7 rad of each other: λmin/λmax of
         // H is a few 1e-14, above the solver's 1e-14 floor, so the point is
