@@ -144,3 +144,76 @@ impl EventConfig {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The name of the setting `validate` rejects, or `None` when it accepts.
+    fn rejected(config: EventConfig) -> Option<&'static str> {
+        match config.validate() {
+            Ok(()) => None,
+            Err(CoreError::InvalidConfig { name, .. }) => Some(name),
+            Err(e) => panic!("not an InvalidConfig: {e}"),
+        }
+    }
+
+    #[test]
+    fn every_setting_is_checked_at_its_bounds_and_named() {
+        let d = EventConfig::default();
+        assert_eq!(rejected(d), None);
+        let set = |f: fn(&mut EventConfig)| {
+            let mut c = d;
+            f(&mut c);
+            c
+        };
+        let cases: Vec<(EventConfig, Option<&str>)> = vec![
+            (set(|c| c.end_sigma = 0.0), Some("end_sigma")),
+            (set(|c| c.end_sigma = -1.0), Some("end_sigma")),
+            (set(|c| c.end_sigma = f64::NAN), Some("end_sigma")),
+            (set(|c| c.end_sigma = 1e-9), None),
+            (set(|c| c.onset_sigma = 5.0), Some("onset_sigma")),
+            (set(|c| c.onset_sigma = 5.0 + 1e-9), None),
+            (set(|c| c.onset_sigma = f64::INFINITY), Some("onset_sigma")),
+            (set(|c| c.onset_sigma = f64::NAN), Some("onset_sigma")),
+            (set(|c| c.min_duration_secs = 0.0), None),
+            (set(|c| c.min_duration_secs = -1e-9), Some("min_duration_secs")),
+            (set(|c| c.min_duration_secs = f64::INFINITY), Some("min_duration_secs")),
+            (set(|c| c.min_quiet_secs = 0.0), None),
+            (set(|c| c.min_quiet_secs = -1e-9), Some("min_quiet_secs")),
+            (set(|c| c.post_baseline_secs = f64::NAN), Some("post_baseline_secs")),
+            (set(|c| c.spike_max_secs = -1.0), Some("spike_max_secs")),
+            (set(|c| c.baseline_secs = 0.0), Some("baseline_secs")),
+            (set(|c| c.baseline_secs = 1e-9), None),
+            (set(|c| c.baseline_secs = f64::INFINITY), Some("baseline_secs")),
+            (set(|c| c.baseline_max_secs = -1.0), Some("baseline_max_secs")),
+            (set(|c| c.settle_secs = 0.0), Some("settle_secs")),
+            (set(|c| c.spike_sigma = f64::NAN), Some("spike_sigma")),
+            (set(|c| c.max_lookback_samples = 1), Some("max_lookback_samples")),
+            (set(|c| c.max_lookback_samples = 2), None),
+            (set(|c| c.max_lookback_samples = 1 << 24), None),
+            (
+                set(|c| c.max_lookback_samples = (1 << 24) + 1),
+                Some("max_lookback_samples"),
+            ),
+            (set(|c| c.max_baseline_samples = 2), Some("max_baseline_samples")),
+            (set(|c| c.max_baseline_samples = 3), None),
+            (
+                set(|c| c.max_baseline_samples = (1 << 24) + 1),
+                Some("max_baseline_samples"),
+            ),
+            (
+                set(|c| c.spike_max_samples = super::super::spikes::MAX_HALF_WIDTH),
+                None,
+            ),
+            (
+                set(|c| c.spike_max_samples = super::super::spikes::MAX_HALF_WIDTH + 1),
+                Some("spike_max_samples"),
+            ),
+            (set(|c| c.spike_max_samples = 0), None),
+        ];
+        for (config, expected) in cases {
+            assert_eq!(rejected(config), expected, "{config:?}");
+        }
+    }
+}

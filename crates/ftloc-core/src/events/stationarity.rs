@@ -243,6 +243,147 @@ mod tests {
         assert!(!st.verdict().unwrap().stationary);
     }
 
+    /// The documented statistic computed from the last `3n` samples
+    /// directly (no running sums): `(stationary, level, scatter)`.
+    fn by_hand(window: &[Vector6<f64>], inflation: f64) -> (bool, Vector6<f64>, f64) {
+        let n = window.len() / 3;
+        let mean = |s: &[Vector6<f64>]| s.iter().sum::<Vector6<f64>>() / s.len() as f64;
+        let level = mean(window);
+        let v = window.iter().map(|z| (z - level).norm_squared()).sum::<f64>() / ((window.len() - 1) * 6) as f64;
+        let parts: Vec<Vector6<f64>> = window.chunks(n).map(mean).collect();
+        let mut still = v <= MAX_SCATTER;
+        for j in 0..3 {
+            for k in j + 1..3 {
+                still &=
+                    n as f64 / 2.0 * (parts[j] - parts[k]).norm_squared() <= MEAN_SHIFT_CHI2 * v.max(1.0) * inflation;
+            }
+        }
+        (still, level, v)
+    }
+
+    #[test]
+    fn the_running_verdict_is_the_statistic_of_the_last_window() {
+        // A stream of noise with steps, ramps and a scatter that changes,
+        // longer than the re-summing period, with the part length changed
+        // and the mean inflation set (and rejected when below 1 or NaN):
+        // after every sample the verdict is the documented statistic of the
+        // last 3n samples, and both verdicts occur. (The part length is set
+        // at sample 1000, which restarts the count to the re-summing at
+        // 1000 + RESUM_EVERY.)
+        let mut rng = crate::test_support::Rng::new(61);
+        let mut st = Stationarity::new(12);
+        let mut history: Vec<Vector6<f64>> = Vec::new();
+        let mut seen = [0usize; 2];
+        let mut inflation = 1.0;
+        for i in 0..(RESUM_EVERY + 1600) {
+            match i {
+                1000 => {
+                    st.set_part(9);
+                    history.clear();
+                }
+                1500 => {
+                    st.set_mean_inflation(4.0);
+                    inflation = 4.0;
+                }
+                2000 => st.set_mean_inflation(f64::NAN),
+                2100 => {
+                    st.set_mean_inflation(0.5);
+                    inflation = 1.0;
+                }
+                3000 => {
+                    st.set_mean_inflation(2.5);
+                    inflation = 2.5;
+                }
+                _ => {}
+            }
+            if i == 2000 {
+                inflation = 1.0;
+            }
+            let sd = if (i / 300) % 3 == 2 { 1.6 } else { 1.0 };
+            let level = match (i / 100) % 5 {
+                0 => 0.0,
+                1 => 3.0,
+                2 => 0.02 * (i % 100) as f64,
+                3 => -1.0,
+                _ => 0.6 * ((i % 100) as f64 / 15.0).sin(),
+            };
+            let z = Vector6::from_fn(|_, _| sd * rng.gaussian() + level);
+            st.push(&z);
+            history.push(z);
+            let window = 3 * st.part();
+            // Every sample around the changes of settings and after the
+            // re-summing, every 7th in between (debug builds are slow).
+            if (1500..1000 + RESUM_EVERY).contains(&i) && i % 7 != 0 {
+                continue;
+            }
+            match st.verdict() {
+                None => assert!(history.len() < window, "sample {i}"),
+                Some(v) => {
+                    assert!(history.len() >= window, "sample {i}");
+                    let (still, level, scatter) = by_hand(&history[history.len() - window..], inflation);
+                    assert!((v.level - level).norm() <= 1e-9, "sample {i}");
+                    assert!(
+                        (v.scatter - scatter).abs() <= 1e-9,
+                        "sample {i}: {} vs {scatter}",
+                        v.scatter
+                    );
+                    assert_eq!(v.stationary, still, "sample {i}: {v:?}");
+                    // The running sums per part, newest part first.
+                    let n = st.part();
+                    for (k, sum) in st.sums.iter().enumerate() {
+                        let end = history.len() - k * n;
+                        let by_hand: Vector6<f64> = history[end - n..end].iter().sum();
+                        assert!((sum - by_hand).norm() <= 1e-9, "sample {i}, part {k}");
+                    }
+                    seen[usize::from(still)] += 1;
+                }
+            }
+        }
+        assert!(seen[0] > 100 && seen[1] > 100, "{seen:?}");
+    }
+
+    #[test]
+    fn rounding_does_not_build_up_over_long_events() {
+        // A level of 1e9 for RESUM_EVERY samples, then unit noise: the
+        // running sum of squares subtracts terms of 1e18 and keeps their
+        // rounding (~1e2) until the sums are recomputed from the window.
+        // Once the large samples have left the window and the sums have been
+        // recomputed, the scatter is the window's to rounding.
+        let mut st = Stationarity::new(10);
+        let mut rng = crate::test_support::Rng::new(71);
+        let mut last = Vec::new();
+        for i in 0..3 * RESUM_EVERY {
+            let level = if i < RESUM_EVERY { 1e9 } else { 0.0 };
+            let z = Vector6::from_fn(|_, _| level + rng.gaussian());
+            st.push(&z);
+            last.push(z);
+        }
+        let window = &last[last.len() - st.window()..];
+        let (_, level, scatter) = by_hand(window, 1.0);
+        let v = st.verdict().unwrap();
+        assert!((v.scatter - scatter).abs() <= 1e-9, "{} vs {scatter}", v.scatter);
+        assert!((v.level - level).norm() <= 1e-9);
+    }
+
+    #[test]
+    fn the_part_is_clamped_to_the_allocated_window() {
+        // `new` allocates the window once: `set_part` can shorten it, not
+        // lengthen it, and a part of 0 is 1.
+        let mut st = Stationarity::new(3);
+        assert_eq!(st.part(), MIN_PART_SAMPLES);
+        st.set_part(50);
+        assert_eq!((st.part(), st.window()), (MIN_PART_SAMPLES, 3 * MIN_PART_SAMPLES));
+        st.set_part(0);
+        assert_eq!(st.part(), 1);
+        st.set_part(5);
+        for i in 0..14 {
+            st.push(&noise(i));
+            assert_eq!(st.is_full(), i >= 14, "{i}");
+        }
+        st.push(&noise(14));
+        assert!(st.is_full() && st.verdict().is_some());
+    }
+
     #[test]
     fn the_window_slides() {
         let mut st = Stationarity::new(10);
