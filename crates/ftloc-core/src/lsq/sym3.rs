@@ -58,14 +58,18 @@ pub(crate) fn eigen(a: &Matrix3<f64>) -> SymEigen3 {
         };
     }
     let p = (p2 / 6.0).sqrt();
-    let r = (b.determinant() / (2.0 * p * p * p)).clamp(-1.0, 1.0);
+    // From here on in units of p, `(A/scale - qI)/p` (entries of order 1):
+    // for a nearly isotropic A the entries of b are tiny and their
+    // determinant, cross products and squares would underflow.
+    let b = b / p;
+    let r = (b.determinant() / 2.0).clamp(-1.0, 1.0);
     let phi = r.acos() / 3.0;
     let largest_is_distinct = r >= 0.0;
-    // Shift of the distinct eigenvalue from q.
+    // Shift of the distinct eigenvalue from q, in units of p.
     let d = if largest_is_distinct {
-        2.0 * p * phi.cos()
+        2.0 * phi.cos()
     } else {
-        2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos()
+        2.0 * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos()
     };
     let v = null_vector(&(b - Matrix3::from_diagonal_element(d)));
     // Orthonormal basis (u, w) of the plane orthogonal to v.
@@ -83,7 +87,7 @@ pub(crate) fn eigen(a: &Matrix3<f64>) -> SymEigen3 {
     let (m00, m01, m11) = (u.dot(&bu), u.dot(&bw), w.dot(&bw));
     let mean = 0.5 * (m00 + m11);
     let half = 0.5 * (m00 - m11);
-    // Scaled entries (|A| ≤ 1): no overflow without `hypot`.
+    // Entries of order 1 (|b| ≤ √6): no overflow without `hypot`.
     let rad = (half * half + m01 * m01).sqrt();
     // Eigenvector of the larger root, written without cancellation.
     let (c, s) = if half >= 0.0 {
@@ -112,7 +116,7 @@ pub(crate) fn eigen(a: &Matrix3<f64>) -> SymEigen3 {
         pairs.swap(0, 1);
     }
     SymEigen3 {
-        values: Vector3::new(pairs[0].0 + q, pairs[1].0 + q, pairs[2].0 + q) * scale,
+        values: Vector3::new(pairs[0].0 * p + q, pairs[1].0 * p + q, pairs[2].0 * p + q) * scale,
         vectors: Matrix3::from_columns(&[pairs[0].1, pairs[1].1, pairs[2].1]),
     }
 }
@@ -178,6 +182,71 @@ mod tests {
         );
         check(1e-200 * Matrix3::new(4.0, 1.0, -2.0, 1.0, 3.0, 0.5, -2.0, 0.5, 1.0));
         check(Matrix3::zeros());
+    }
+
+    #[test]
+    fn every_kind_of_spectrum_is_decomposed_to_rounding() {
+        // Seeded rotations of spectra with a distinct largest or smallest
+        // eigenvalue, a close pair at the top or the bottom (gaps of 1e-4 to
+        // 1e-12 of the norm: the formula alone would lose half the digits),
+        // mixed signs, a near triple, at scales from 1e-150 to 1e150, and
+        // the same spectra on the diagonal in every order (zero
+        // off-diagonals: the helper axis and the cross product of the rows
+        // are then chosen among exact ties).
+        let mut rng = crate::test_support::Rng::new(53);
+        let mut spectra = vec![
+            [1.0, 2.0, 3.0],
+            [-3.0, 0.5, 1.0],
+            [0.0, 0.0, 1.0],
+            [0.0, 1.0, 1.0],
+            [-1.0, -1.0, 2.0],
+            [1.0, 1.0 + 1e-7, 1.0 + 2e-7],
+        ];
+        for gap in [1e-4, 1e-8, 1e-12] {
+            spectra.push([0.3, 1.0, 1.0 + gap]);
+            spectra.push([1.0, 1.0 + gap, 4.0]);
+            spectra.push([-2.0, -2.0 + gap, 1.0]);
+            spectra.push([-1.0, 2.0 - gap, 2.0]);
+        }
+        for values in spectra {
+            for shift in 0..3 {
+                let d = Vector3::new(values[shift], values[(shift + 1) % 3], values[(shift + 2) % 3]);
+                check(Matrix3::from_diagonal(&d));
+                check(Matrix3::from_diagonal(&Vector3::new(d.x, d.z, d.y)));
+                for scale in [1e-150, 1.0, 1e150] {
+                    let axis = Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian());
+                    let r = nalgebra::Rotation3::from_scaled_axis(axis).into_inner();
+                    let a = scale * r * Matrix3::from_diagonal(&d) * r.transpose();
+                    check(0.5 * (a + a.transpose()));
+                }
+            }
+        }
+        // Rotations about one axis only: one row of the shifted matrix
+        // vanishes, so two of the three cross products do.
+        for (k, angle) in [0.3f64, 1.1, 2.0].iter().enumerate() {
+            let mut axis = Vector3::zeros();
+            axis[k] = *angle;
+            let r = nalgebra::Rotation3::from_scaled_axis(axis).into_inner();
+            for values in [[1.0, 2.0, 5.0], [1.0, 4.0, 5.0], [-1.0, 3.0, 3.0 + 1e-9]] {
+                let a = r * Matrix3::from_diagonal(&Vector3::from(values)) * r.transpose();
+                check(0.5 * (a + a.transpose()));
+            }
+        }
+    }
+
+    #[test]
+    fn a_nearly_isotropic_matrix_keeps_its_eigenvalues() {
+        // `I + ε S` with ε from 1e-100 to 1e-160: `A - qI` is of size ε, its
+        // determinant (ε³) and `p³` underflow to 0 below ε ≈ 1e-103, and
+        // `det(A - qI) / (2p³)` was 0/0, a NaN eigenvalue; `det((A - qI)/p)`
+        // (the formula of the module docs) is of order 1, and so are the
+        // rows' cross products and the 2×2 problem when the work is done in
+        // units of p: the eigenvalues are 1 to an ulp, the eigenvectors
+        // orthonormal.
+        let s = Matrix3::new(0.0, 1.0, 0.5, 1.0, 0.0, -0.3, 0.5, -0.3, 0.0);
+        for e in [1e-100, 1e-110, 1e-120, 1e-150, 1e-155, 1e-160] {
+            check(Matrix3::identity() + e * s);
+        }
     }
 
     #[test]
