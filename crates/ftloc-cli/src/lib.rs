@@ -15,6 +15,12 @@
 
 pub mod cmd;
 pub mod exit;
+pub mod input;
 pub mod interrupt;
+pub mod output;
 pub mod report;
+pub mod sidecar;
+pub mod sim_log;
+pub mod start_time;
+pub mod stream;
 pub mod text_table;

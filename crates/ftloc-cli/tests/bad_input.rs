@@ -355,3 +355,30 @@ fn no_command_is_one_line_and_exit_2() {
     assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
     assert!(stderr.contains("a command is needed"), "{stderr}");
 }
+
+/// A folder that is not a rosbag2 folder (no metadata.yaml): the same one
+/// line and exit 2 from `locate` and `calibrate`, with and without the bag
+/// flags (which a folder takes), naming the folder and what to give instead.
+/// A folder with metadata.yaml is read as a bag (tests/locate_bag.rs).
+#[test]
+fn folder_without_metadata() {
+    let dir = tempfile::tempdir().unwrap();
+    let folder = dir.path().join("recording");
+    std::fs::create_dir(&folder).unwrap();
+    // A CSV inside does not make the folder a log.
+    std::fs::write(folder.join("wrench.csv"), good_log(false)).unwrap();
+    let expected = format!(
+        "ftloc: error: {}: not a ROS 2 bag: the folder has no metadata.yaml; give the folder `ros2 bag record` wrote, \
+         or its .mcap or .db3 file",
+        folder.display()
+    );
+    for args in [
+        &["locate"][..],
+        &["locate", "--topic", "/wrench"],
+        &["locate", "--format", "json"],
+        &["calibrate"],
+    ] {
+        let line = assert_bad(&ftloc(args, &folder), &[]);
+        assert_eq!(line, expected, "{args:?}");
+    }
+}

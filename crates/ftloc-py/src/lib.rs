@@ -13,10 +13,10 @@ use std::path::PathBuf;
 
 use clap::{Args as _, Parser};
 use ftloc_cli::cmd::calibrate::{self, CalibrateArgs};
-use ftloc_cli::cmd::locate::arrays::{ARRAYS_NAME, ArrayInput, ArrayLog};
-use ftloc_cli::cmd::locate::input::{self, Input, InputArgs};
 use ftloc_cli::cmd::locate::{self, LocateArgs};
 use ftloc_cli::exit::{FileError, RuntimeFailure, one_line, usage_message};
+use ftloc_cli::input::arrays::{ARRAYS_NAME, ArrayInput, ArrayLog};
+use ftloc_cli::input::{self, Input, InputArgs};
 use ftloc_cli::report::plot_data::PlotCollector;
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator};
 use ftloc_core::{ContactResult, NoiseModel, Payload, Sample, Wrench};

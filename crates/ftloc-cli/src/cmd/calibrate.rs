@@ -1,7 +1,7 @@
 //! `ftloc calibrate FILE`: identify the payload (mass, centre of mass, force
 //! and torque bias) from a log of static poses with orientation columns, or
 //! (mass, centre of mass, inertia and biases) from a log of free motion with
-//! IMU or pose columns ([`super::calibrate_motion`]).
+//! IMU or pose columns ([`motion`]).
 //!
 //! `--from auto` (the default) takes the free-motion path when the log
 //! carries an IMU (`ax..az` with `wx..wz`) or a pose (`px..pz` with
@@ -16,7 +16,6 @@
 //! object (conditioning, residuals, standard deviations); the whole output
 //! loads as it is with `ftloc locate --payload`.
 
-use std::io::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context as _;
@@ -24,8 +23,10 @@ use ftloc_core::payload::{self, StaticPose, StaticPoseConfig, StaticPoseFinder};
 use ftloc_io::payload_json::{CalibrationJson, MotionCalibrationJson};
 use nalgebra::Vector3;
 
-use super::locate::input::{self, InputArgs, parse_positive};
-use crate::exit::RuntimeFailure;
+pub mod motion;
+
+use crate::input::{self, InputArgs, parse_positive};
+use crate::output;
 
 /// Arguments of `ftloc calibrate`.
 #[derive(Debug, clap::Args)]
@@ -123,7 +124,7 @@ impl Calibration {
     /// Prints the table or the pretty JSON on stdout; a closed pipe is no error.
     ///
     /// # Errors
-    /// An output that cannot be written ([`RuntimeFailure`]).
+    /// An output that cannot be written ([`crate::exit::RuntimeFailure`]).
     pub fn print(&self, table: bool) -> anyhow::Result<()> {
         match self {
             Self::StaticPoses { json, table: text } => print_result(json, table.then(|| text.clone())),
@@ -136,7 +137,7 @@ impl Calibration {
 pub fn run(args: CalibrateArgs) -> anyhow::Result<()> {
     let settings = settings(&args)?;
     let source = input::open(&args.file, &args.input)?;
-    calibrate(&settings, source, &mut |w| input::print_warnings(w))?.print(settings.table)
+    calibrate(&settings, source, &mut |w| output::print_warnings(w))?.print(settings.table)
 }
 
 /// The checked settings of the flags.
@@ -238,9 +239,9 @@ pub fn calibrate(
         Some(true) if !has_motion => anyhow::bail!(
             "{name}: --from free-motion needs motion data, and the log has no IMU columns (ax,ay,az with wx,wy,wz) nor a pose (px,py,pz with qw,qx,qy,qz); add them, or calibrate from static poses"
         ),
-        Some(true) => return super::calibrate_motion::calibrate(source, gravity_world, window_secs, on_warning),
+        Some(true) => return motion::calibrate(source, gravity_world, window_secs, on_warning),
         None if has_motion => {
-            return super::calibrate_motion::calibrate(source, gravity_world, window_secs, on_warning);
+            return motion::calibrate(source, gravity_world, window_secs, on_warning);
         }
         _ => {}
     }
@@ -274,18 +275,10 @@ pub fn calibrate(
 
 /// Prints `table` when given, else `json` (pretty, one trailing newline); a
 /// closed pipe is no error.
-pub(crate) fn print_result(json: &impl serde::Serialize, table: Option<String>) -> anyhow::Result<()> {
-    let mut out = std::io::stdout().lock();
-    let written = match table {
-        Some(text) => out.write_all(text.as_bytes()),
-        None => serde_json::to_writer_pretty(&mut out, json)
-            .map_err(super::locate::output::json_io_error)
-            .and_then(|()| writeln!(out)),
-    };
-    match written.and_then(|()| out.flush()) {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        Err(e) => Err(RuntimeFailure(format!("cannot write the output: {e}")).into()),
+fn print_result(json: &impl serde::Serialize, table: Option<String>) -> anyhow::Result<()> {
+    match table {
+        Some(text) => output::write_stdout(|out| out.write_all(text.as_bytes())),
+        None => output::print_json(json),
     }
 }
 

@@ -7,7 +7,7 @@
 //! Plain CSV, the header first, no comment line: the default call of
 //! pandas, polars, pyarrow and numpy reads it. With `--out FILE.csv` the
 //! provenance (bag, topic, time source, frame, units) goes to the sidecar
-//! `FILE.meta.json` ([`crate::cmd::sidecar`]).
+//! `FILE.meta.json` ([`crate::sidecar`]).
 //!
 //! Times are exact: `t_ns` is the integer nanoseconds of `header.stamp` (or
 //! the recording time), and `t` the same time in seconds written as its
@@ -21,17 +21,14 @@
 //! motion cells, which the CSV reader reads back as no reading (the same
 //! sample as from the bag).
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context as _;
 use ftloc_core::Sample;
-use ftloc_io::bag::{self, BagOptions};
-use ftloc_io::contact_json::ContactJson;
+use ftloc_io::bag;
 
-use crate::cmd::locate::input::{self, InputArgs};
-use crate::exit::RuntimeFailure;
+use crate::input::BagArgs;
+use crate::output;
 
 /// Arguments of `ftloc convert`.
 #[derive(Debug, clap::Args)]
@@ -45,29 +42,9 @@ pub struct ConvertArgs {
     /// Output file (default: stdout).
     #[arg(long, short, value_name = "FILE")]
     pub out: Option<PathBuf>,
-    /// The WrenchStamped topic (default: the bag's only one).
-    #[arg(long, value_name = "NAME")]
-    pub topic: Option<String>,
-    /// A PoseStamped or Imu topic giving the sensor orientation (adds qw,qx,qy,qz columns).
-    #[arg(long, value_name = "NAME")]
-    pub orientation_topic: Option<String>,
-    /// The Imu topic giving the sensor's acceleration and angular velocity (adds ax,ay,az,wx,wy,wz;
-    /// default: the bag's only Imu topic; none: no IMU).
-    #[arg(long, value_name = "NAME")]
-    pub imu_topic: Option<String>,
-    /// The PoseStamped topic giving the sensor's pose (adds qw,qx,qy,qz,px,py,pz; default: the bag's
-    /// only PoseStamped topic, unless --orientation-topic or --world-frame is given; none: no pose).
-    #[arg(long, value_name = "NAME")]
-    pub pose_topic: Option<String>,
-    /// The sensor pose from /tf and /tf_static: the chain from this world-fixed frame to --sensor-frame.
-    #[arg(long, value_name = "NAME")]
-    pub world_frame: Option<String>,
-    /// The sensor's frame in /tf (default with --world-frame: the wrench messages' header.frame_id).
-    #[arg(long, value_name = "NAME")]
-    pub sensor_frame: Option<String>,
-    /// Times from the recording (log) time instead of header.stamp.
-    #[arg(long)]
-    pub use_record_time: bool,
+    /// The bag's topics and times (the same flags as `locate`'s for a bag).
+    #[command(flatten)]
+    pub bag_args: BagArgs,
     /// Print the bag's topics (name, type, message count) and exit.
     #[arg(long)]
     pub list_topics: bool,
@@ -81,7 +58,7 @@ pub fn run(args: ConvertArgs) -> anyhow::Result<()> {
             .iter()
             .map(|t| format!("{}\t{}\t{}", t.name, t.type_name, t.message_count))
             .collect();
-        return write_output(None, |w| {
+        return output::write_stdout(|w| {
             writeln!(w, "topic\ttype\tmessages")?;
             for line in &lines {
                 writeln!(w, "{line}")?;
@@ -92,15 +69,7 @@ pub fn run(args: ConvertArgs) -> anyhow::Result<()> {
     if !args.to.eq_ignore_ascii_case("csv") {
         anyhow::bail!("--to {:?} is not a known format; use --to csv", args.to);
     }
-    let options = BagOptions {
-        topic: args.topic.clone(),
-        orientation_topic: args.orientation_topic.clone(),
-        imu_topic: bag::MotionTopic::from_flag(args.imu_topic.as_deref()),
-        pose_topic: bag::MotionTopic::from_flag(args.pose_topic.as_deref()),
-        world_frame: args.world_frame.clone(),
-        sensor_frame: args.sensor_frame.clone(),
-        use_record_time: args.use_record_time,
-    };
+    let options = args.bag_args.options();
     // Open (and so check topics) before creating the output file.
     let mut samples = bag::open(&args.bag, &options)?;
     let motion = samples.motion();
@@ -112,7 +81,7 @@ pub fn run(args: ConvertArgs) -> anyhow::Result<()> {
     let mut without_orientation = 0u64;
     let mut rows = 0u64;
     let mut error: Option<bag::BagError> = None;
-    let result = write_output(args.out.as_deref(), |w| {
+    let result = output::write_to(args.out.as_deref(), |w| {
         writeln!(w, "{}", columns.header().join(","))?;
         while let Some(sample) = samples.next() {
             match sample {
@@ -140,7 +109,7 @@ pub fn run(args: ConvertArgs) -> anyhow::Result<()> {
     }
     result?;
     if let Some(out) = &args.out {
-        crate::cmd::sidecar::write(out, &provenance(&args, &samples, rows, &columns, out))?;
+        crate::sidecar::write(out, &provenance(&args, &samples, rows, &columns, out))?;
     }
     let mut warnings = samples.warnings();
     if without_orientation > 0 && samples.orientation_topic().is_some() {
@@ -156,7 +125,7 @@ pub fn run(args: ConvertArgs) -> anyhow::Result<()> {
                 .to_owned(),
         );
     }
-    input::print_warnings(&warnings);
+    output::print_warnings(&warnings);
     Ok(())
 }
 
@@ -196,7 +165,7 @@ fn provenance(
 ) -> serde_json::Value {
     let column =
         |name: &str, unit: &str, quantity: &str| serde_json::json!({"name": name, "unit": unit, "quantity": quantity});
-    let time = if args.use_record_time {
+    let time = if args.bag_args.use_record_time {
         "recording time"
     } else {
         "header.stamp"
@@ -303,63 +272,6 @@ fn write_row(w: &mut dyn Write, time_ns: i64, s: &Sample, with: &Columns) -> std
         }
     }
     writeln!(w)
-}
-
-/// Runs `body` on stdout or a new file; write failures are runtime failures
-/// (exit 1), a closed stdout pipe is not an error.
-fn write_output(out: Option<&Path>, body: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> anyhow::Result<()> {
-    let result = match out {
-        None => {
-            let mut w = std::io::stdout().lock();
-            body(&mut w).and_then(|()| w.flush())
-        }
-        Some(path) => {
-            let file = File::create(path)
-                .map_err(|e| RuntimeFailure(format!("{}: cannot create the output: {e}", path.display())))
-                .context("ftloc convert")?;
-            let mut w = BufWriter::new(file);
-            body(&mut w).and_then(|()| w.flush())
-        }
-    };
-    match result {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        Err(e) => Err(RuntimeFailure(format!("cannot write the output: {e}")).into()),
-    }
-}
-
-/// `ftloc locate LOG --out FILE.mcap`: writes an MCAP file for ROS tools
-/// (docs/ros2.md) with the log's wrenches (read again from `log` with the
-/// same input flags), the located `contacts` and their markers, in the
-/// sensor frame `frame_id` (the bag's common `header.frame_id`, or
-/// `sensor`), the first sample at `start_time_ns` when given.
-pub fn write_locate_mcap(
-    log: &Path,
-    input_args: &InputArgs,
-    contacts: &[ContactJson],
-    out: &Path,
-    frame_id: &str,
-    start_time_ns: Option<i64>,
-) -> anyhow::Result<()> {
-    let mut source = input::open(log, input_args)?;
-    let mut failure: Option<anyhow::Error> = None;
-    let samples = std::iter::from_fn(|| match source.next()? {
-        Ok(s) => Some(s),
-        Err(e) => {
-            failure = Some(e);
-            None
-        }
-    });
-    let options = bag::McapOptions {
-        frame_id,
-        start_time_ns,
-    };
-    let written = bag::write_contacts_mcap_with(out, samples, contacts, &options);
-    if let Some(e) = failure {
-        let _ = std::fs::remove_file(out);
-        return Err(e);
-    }
-    written.map_err(|e| RuntimeFailure(e.to_string()).into())
 }
 
 #[cfg(test)]

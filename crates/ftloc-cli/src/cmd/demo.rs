@@ -9,9 +9,12 @@ use ftloc_sim::Scenario;
 
 use clap::Parser as _;
 
-use crate::cmd::experiment::{ExperimentArgs, run_command};
+use ftloc_sim::experiment::ExperimentConfig;
+
+// The one command that runs another: `locate`'s library function (the one
+// the Python module calls) on the simulated log.
 use crate::cmd::locate::{self, LocateArgs};
-use crate::cmd::simulate::write_simulation;
+use crate::report::run_paper_experiment;
 
 /// `ftloc locate`'s flags, parsed from words.
 #[derive(Debug, clap::Parser)]
@@ -49,18 +52,15 @@ fn fresh_folder() -> PathBuf {
 /// Runs the command.
 pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     let out = args.out.clone().unwrap_or_else(fresh_folder);
-    let experiment = ExperimentArgs {
-        experiment: "paper".into(),
-        out: Some(out.clone()),
-        quick: !args.full,
-        seed: args.seed,
-        threads: None,
-        smoke: args.smoke,
+    let experiment = if args.smoke {
+        ExperimentConfig::smoke(args.seed)
+    } else {
+        ExperimentConfig::new(args.seed, !args.full)
     };
     let command = format!("ftloc demo{}", if args.full { " --full" } else { "" });
-    let report = run_command(&experiment, &command)?;
+    let report = run_paper_experiment(&experiment, args.smoke, &out, &command)?;
     let press_dir = out.join("press");
-    let truth = write_simulation(&Scenario::by_name("press")?, args.seed, &press_dir)?;
+    let truth = crate::sim_log::write(&Scenario::by_name("press")?, args.seed, &press_dir)?;
     let plot_dir = press_dir.join("plot");
     let locate_args = LocateCommand::try_parse_from([
         press_dir.join("wrench.csv").into_os_string(),

@@ -2,11 +2,10 @@
 //! with a Markdown report, PNG plots and the tables on the terminal.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
-use ftloc_sim::experiment::{self, ExperimentConfig};
+use ftloc_sim::experiment::ExperimentConfig;
 
-use crate::report::{terminal_tables, write_report};
+use crate::report::run_paper_experiment;
 
 /// Arguments of `ftloc experiment`.
 #[derive(Debug, clap::Args)]
@@ -35,8 +34,13 @@ pub struct ExperimentArgs {
     pub smoke: bool,
 }
 
-/// Runs the command.
-pub fn run_command(args: &ExperimentArgs, command: &str) -> anyhow::Result<PathBuf> {
+/// Runs the experiment of `args` into its folder (`command` is the command
+/// line the report names) and returns the report's path.
+///
+/// # Errors
+/// A bad `--threads`, a simulation that fails, a report that cannot be
+/// written.
+fn run_command(args: &ExperimentArgs, command: &str) -> anyhow::Result<PathBuf> {
     let out = args
         .out
         .clone()
@@ -50,37 +54,7 @@ pub fn run_command(args: &ExperimentArgs, command: &str) -> anyhow::Result<PathB
         anyhow::ensure!(t >= 1, "--threads must be at least 1");
         config.threads = t;
     }
-    eprintln!(
-        "ftloc: simulating the source's experiments ({} mode, seed {}, {} threads)...",
-        if args.smoke {
-            "smoke-test"
-        } else if args.quick {
-            "quick"
-        } else {
-            "full"
-        },
-        args.seed,
-        config.threads
-    );
-    let start = Instant::now();
-    let results = experiment::run(&config)?;
-    let wall = start.elapsed().as_secs_f64();
-    let files = write_report(&results, &out, wall, command)?;
-    println!("{}", terminal_tables(&results));
-    println!(
-        "{} presses simulated and localized in {:.1} s.\nreport: {}\nplots:  {}\ndata:   {}",
-        results.trials,
-        wall,
-        files.markdown.display(),
-        files
-            .plots
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", "),
-        files.json.display()
-    );
-    Ok(files.markdown)
+    run_paper_experiment(&config, args.smoke, &out, command)
 }
 
 /// Runs the command.

@@ -20,9 +20,9 @@ use ftloc_io::csv_log::{CsvLogReader, CsvOptions, ForceUnit, TorqueUnit};
 use ftloc_io::netft::{self, Calibration, ClientOptions, DeviceConfig, NetFtClient, NetFtError, StreamMode};
 use serde_json::json;
 
-pub use super::stream::LiveFormat;
-use super::stream::{EstimatorArgs, Output, Pipeline};
 use crate::exit::RuntimeFailure;
+pub use crate::stream::LiveFormat;
+use crate::stream::{EstimatorArgs, Output, Pipeline};
 
 /// RDT streaming modes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

@@ -5,7 +5,6 @@
 //! through [`ContactLocator`] → output on stdout (table, JSON or CSV),
 //! warnings on stderr. Memory is flat in the log's length.
 
-use std::io::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Context as _;
@@ -14,17 +13,16 @@ use ftloc_core::pipeline::{ContactLocator, ContactResult, LocateConfig, Method};
 use ftloc_io::contact_json::{ContactJson, LocateJson, LogJson, NoiseJson};
 use nalgebra::Vector3;
 
-pub mod arrays;
 pub mod flags;
-pub mod input;
+pub mod mcap;
 pub mod mesh;
 pub mod output;
 pub mod truth;
 
-use input::{InputArgs, parse_positive};
+pub use mcap::write_mcap;
 use output::{Format, RunSummary};
 
-use crate::exit::RuntimeFailure;
+use crate::input::{self, InputArgs, parse_positive};
 use crate::report::{self, plot_data::PlotCollector, plot_data::PlotData};
 
 /// Arguments of `ftloc locate`.
@@ -126,8 +124,8 @@ pub struct LocateReport {
 pub fn run(args: LocateArgs) -> anyhow::Result<()> {
     let format: Format = args.format.parse()?;
     let report = locate_file(&args)?;
-    input::print_warnings(&report.warnings);
-    write_mcap(&args, &report, &mut |w| input::print_warnings(&[w]))?;
+    crate::output::print_warnings(&report.warnings);
+    write_mcap(&args, &report, &mut |w| crate::output::warn(&w))?;
     if let Some(files) = write_plots(&args, &report)? {
         eprintln!(
             "ftloc: pictures written: {} ({} contact picture{}, timeline.png)",
@@ -136,12 +134,7 @@ pub fn run(args: LocateArgs) -> anyhow::Result<()> {
             if files.contacts.len() == 1 { "" } else { "s" }
         );
     }
-    let mut out = std::io::stdout().lock();
-    match output::write(&mut out, format, &report.json, &report.summary).and_then(|()| out.flush()) {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        Err(e) => Err(RuntimeFailure(format!("cannot write the output: {e}")).into()),
-    }
+    crate::output::write_stdout(|out| output::write(out, format, &report.json, &report.summary))
 }
 
 /// `ftloc locate FILE` without its output: checks the flags, reads the log
@@ -164,7 +157,7 @@ pub fn locate_file(args: &LocateArgs) -> anyhow::Result<LocateReport> {
 /// As [`locate_file`].
 pub fn locate_file_with(args: &LocateArgs, config: LocateConfig) -> anyhow::Result<LocateReport> {
     if let Some(t) = &args.start_time {
-        crate::cmd::start_time::parse(t, "--start-time")?;
+        crate::start_time::parse(t, "--start-time")?;
     }
     if input::is_stdin(&args.file) && args.out.is_some() {
         anyhow::bail!(
@@ -204,47 +197,6 @@ pub fn write_plots(args: &LocateArgs, report: &LocateReport) -> anyhow::Result<O
         (Some(dir), Some(data)) => Ok(Some(report::write_locate_plots(dir, data, &report.json)?)),
         _ => Ok(None),
     }
-}
-
-/// With `--out FILE.mcap`: writes the MCAP of `report`'s contacts beside the
-/// log's wrenches; `on_warning` gets the warning about its clock, before the
-/// file is written, when the log's times are not wall-clock times and
-/// `--start-time` is not given.
-///
-/// # Errors
-/// A bad `--start-time`, a log that cannot be read again, an MCAP that
-/// cannot be written.
-pub fn write_mcap(args: &LocateArgs, report: &LocateReport, on_warning: &mut dyn FnMut(String)) -> anyhow::Result<()> {
-    let Some(mcap) = &args.out else {
-        return Ok(());
-    };
-    let start_time_ns = match &args.start_time {
-        Some(t) => Some(crate::cmd::start_time::parse(t, "--start-time")?),
-        None => None,
-    };
-    let log = report.json.log.as_ref();
-    let samples = log.map_or(0, |l| l.samples);
-    let first_secs = log.and_then(|l| l.t_first).unwrap_or(f64::NAN);
-    if start_time_ns.is_none() && samples > 0 && first_secs < SECS_2000_01_01 {
-        on_warning(format!(
-            "{}: the log's times start at {first_secs} s, so the MCAP's times are in {}; give --start-time \
-             (e.g. --start-time 2026-01-01T00:00:00Z) to place its first sample at a wall-clock time",
-            mcap.display(),
-            if first_secs < 31_536_000.0 {
-                "1970"
-            } else {
-                "the last century"
-            }
-        ));
-    }
-    crate::cmd::convert::write_locate_mcap(
-        &args.file,
-        &args.input,
-        &report.json.contacts,
-        mcap,
-        &report.json.frame,
-        start_time_ns,
-    )
 }
 
 /// Locates every contact in `source` with `config`: one streaming pass
@@ -388,8 +340,6 @@ pub fn locate_with(
     })
 }
 
-/// 2000-01-01T00:00:00Z in Unix seconds: log times before it are not wall-clock times.
-const SECS_2000_01_01: f64 = 946_684_800.0;
 /// A warning when the truth file says the log was written in other units
 /// than the flags read it in.
 fn truth_unit_warnings(t: &truth::TruthFile, args: &InputArgs, path: &Option<PathBuf>) -> Vec<String> {

@@ -2,7 +2,7 @@
 //!
 //! Subscribes to a `geometry_msgs/msg/WrenchStamped` topic (sensor-data
 //! QoS: best effort, keep last), runs the streaming pipeline of `ftloc
-//! live` ([`super::stream`]) on `header.stamp`, and publishes each contact
+//! live` ([`crate::stream`]) on `header.stamp`, and publishes each contact
 //! as it ends on `/ftloc/contact` (`PointStamped`), `/ftloc/contact_pose`
 //! (`PoseWithCovarianceStamped`) and `/ftloc/markers` (`MarkerArray`, the
 //! markers of `ftloc locate --out contacts.mcap`), and the running estimate
@@ -25,7 +25,7 @@ mod wire;
 
 use anyhow::bail;
 
-use super::stream::{EstimatorArgs, LiveFormat};
+use crate::stream::{EstimatorArgs, LiveFormat};
 
 /// The topic `force_torque_sensor_broadcaster` (ros2_control) publishes on.
 #[cfg_attr(not(feature = "ros2-live"), allow(dead_code))]

@@ -18,10 +18,11 @@ mod text;
 
 use std::fs;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use anyhow::Context;
 use ftloc_io::contact_json::LocateJson;
-use ftloc_sim::experiment::PaperResults;
+use ftloc_sim::experiment::{ExperimentConfig, PaperResults};
 use plotters::chart::SeriesLabelPosition as Corner;
 
 use crate::exit::RuntimeFailure;
@@ -58,6 +59,53 @@ const PLOTS: [(&str, &str, &str, Corner); 3] = [
         Corner::UpperLeft,
     ),
 ];
+
+/// Runs the source's experiments with `config` (`ftloc experiment paper`,
+/// `ftloc demo`): the simulation with a note on stderr (`smoke`: the config
+/// is [`ExperimentConfig::smoke`]), the report into
+/// `out` ([`write_report`]; `command` is the command line it names), the
+/// tables and where the files are on stdout. Returns the report's path.
+///
+/// # Errors
+/// A simulation that fails, a report that cannot be written.
+pub fn run_paper_experiment(
+    config: &ExperimentConfig,
+    smoke: bool,
+    out: &Path,
+    command: &str,
+) -> anyhow::Result<PathBuf> {
+    eprintln!(
+        "ftloc: simulating the source's experiments ({} mode, seed {}, {} threads)...",
+        if smoke {
+            "smoke-test"
+        } else if config.quick {
+            "quick"
+        } else {
+            "full"
+        },
+        config.seed,
+        config.threads
+    );
+    let start = Instant::now();
+    let results = ftloc_sim::experiment::run(config)?;
+    let wall = start.elapsed().as_secs_f64();
+    let files = write_report(&results, out, wall, command)?;
+    println!("{}", terminal_tables(&results));
+    println!(
+        "{} presses simulated and localized in {:.1} s.\nreport: {}\nplots:  {}\ndata:   {}",
+        results.trials,
+        wall,
+        files.markdown.display(),
+        files
+            .plots
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        files.json.display()
+    );
+    Ok(files.markdown)
+}
 
 /// Writes `report.md`, the plots and `results.json` into `out_dir`.
 ///

@@ -228,6 +228,20 @@ pub enum BagError {
     },
 }
 
+impl BagError {
+    /// A folder without `metadata.yaml`: not a rosbag2 folder (the one
+    /// message for it, whether the bag reader or a caller that checks with
+    /// [`super::is_bag_path`] first finds it).
+    pub fn folder_without_metadata(path: &std::path::Path) -> Self {
+        Self::NotABag {
+            path: path.to_path_buf(),
+            reason:
+                "the folder has no metadata.yaml; give the folder `ros2 bag record` wrote, or its .mcap or .db3 file"
+                    .into(),
+        }
+    }
+}
+
 /// What is wrong with one message.
 #[derive(Debug, Clone, PartialEq)]
 pub enum MessageFault {

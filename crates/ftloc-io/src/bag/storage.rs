@@ -86,12 +86,7 @@ impl BagStorage {
         if path.is_dir() {
             let metadata_path = path.join(METADATA_FILE);
             if !metadata_path.is_file() {
-                return Err(BagError::NotABag {
-                    path: path.to_path_buf(),
-                    reason: format!(
-                        "the folder has no {METADATA_FILE}; give the folder `ros2 bag record` wrote, or its .mcap or .db3 file"
-                    ),
-                });
+                return Err(BagError::folder_without_metadata(path));
             }
             let meta = BagMetadata::read(path)?;
             let kind = match meta.storage_identifier.as_str() {

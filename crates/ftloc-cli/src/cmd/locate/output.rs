@@ -7,6 +7,7 @@ use std::io::{self, Write};
 use ftloc_io::contact_json::{LocateJson, TruthContactJson};
 
 use super::flags;
+use crate::output::json_io_error;
 use crate::text_table::{Align, TextTable};
 
 /// `--format`.
@@ -56,15 +57,6 @@ pub fn write(out: &mut dyn Write, format: Format, result: &LocateJson, summary: 
         }
         Format::Csv => out.write_all(csv(result).as_bytes()),
         Format::Table => out.write_all(table(result, summary).as_bytes()),
-    }
-}
-
-/// A serde_json write error as an I/O error of the same kind (so that a
-/// closed pipe is recognised as one).
-pub fn json_io_error(e: serde_json::Error) -> io::Error {
-    match e.io_error_kind() {
-        Some(kind) => io::Error::new(kind, e),
-        None => io::Error::other(e),
     }
 }
 

@@ -29,8 +29,8 @@ use super::join::{LOOKAHEAD_NS, LiveTrack, MotionJoin, PoseSource};
 use super::tf_live::TfBuffer;
 use super::wire::{EncodedCdr, ImuMsg, PoseStampedMsg, QuaternionMsg, TfMessageMsg, Vector3Msg, WrenchStampedMsg};
 use super::{DEFAULT_WRENCH_TOPIC, Ros2Args};
-use crate::cmd::stream::{LiveFormat, Output, Pipeline, Sink, ViewState};
 use crate::exit::RuntimeFailure;
+use crate::stream::{LiveFormat, Output, Pipeline, Sink, ViewState};
 
 /// The topics ftloc publishes.
 pub struct Topics;
@@ -163,7 +163,9 @@ impl RosSink {
         if let Err(e) = publisher.publish(EncodedCdr::new(message)) {
             self.publish_errors += 1;
             if self.publish_errors == 1 {
-                eprintln!("ftloc: warning: cannot publish a message ({e}); counting such failures in the summary");
+                crate::output::warn(&format!(
+                    "cannot publish a message ({e}); counting such failures in the summary"
+                ));
             }
         }
     }
@@ -430,12 +432,12 @@ impl MotionInputs {
                     && frame_name(&m.header.frame_id) != frame_name(wrench_frame)
                 {
                     *imu_frame_warned = true;
-                    eprintln!(
-                        "ftloc: warning: {topic} is in frame {:?}, the wrenches in {wrench_frame:?}: ftloc takes \
+                    crate::output::warn(&format!(
+                        "{topic} is in frame {:?}, the wrenches in {wrench_frame:?}: ftloc takes \
                          the IMU's readings as the sensor frame's at the sensor origin (mount it there, or \
                          republish them in the sensor frame)",
                         m.header.frame_id
-                    );
+                    ));
                 }
                 track.push(m.header.stamp.to_nanos(), reading);
                 0
@@ -491,13 +493,13 @@ impl MotionInputs {
                 self.imu.as_ref().map_or("", |(t, _)| t.as_str())
             ),
         };
-        eprintln!(
-            "ftloc: warning: a wrench sample had {what} at its stamp (before the first message, in a gap of more \
+        crate::output::warn(&format!(
+            "a wrench sample had {what} at its stamp (before the first message, in a gap of more \
              than {} s, or more than {} s behind): such samples are skipped, not compensated with a guess \
              (counted in the summary's motion.without_*)",
             MAX_GAP_NS as f64 / 1e9,
             LOOKAHEAD_NS as f64 / 1e9
-        );
+        ));
     }
 
     /// The summary's `motion` object.
@@ -546,7 +548,9 @@ fn drain<M: serde::de::DeserializeOwned + 'static>(
                 *errors += 1;
                 *malformed += 1;
                 if *errors == 1 {
-                    eprintln!("ftloc: warning: a motion message could not be read ({e}); counted as malformed");
+                    crate::output::warn(&format!(
+                        "a motion message could not be read ({e}); counted as malformed"
+                    ));
                 }
             }
         }
@@ -566,7 +570,7 @@ fn isometry(position: Vector3Msg, q: QuaternionMsg) -> Option<Isometry3<f64>> {
 /// Runs the node until `--duration`, Ctrl-C or SIGTERM.
 pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
     for w in &settings.warnings {
-        eprintln!("ftloc: warning: {w}");
+        crate::output::warn(w);
     }
     let format = args
         .format
@@ -579,11 +583,11 @@ pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
     if let Some(path) = &args.payload {
         let payload = ftloc_io::payload_json::read_payload(path)?;
         if payload.inertia_kgm2.is_none() {
-            eprintln!(
-                "ftloc: warning: {} has no inertia_kgm2, so the tool's rotational terms (I α + ω × I ω) stay in the \
+            crate::output::warn(&format!(
+                "{} has no inertia_kgm2, so the tool's rotational terms (I α + ω × I ω) stay in the \
                  data; calibrate them from free motion with `ftloc calibrate`",
                 path.display()
-            );
+            ));
         }
         pipeline = pipeline.with_payload(payload)?;
     }
@@ -672,7 +676,9 @@ pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
                 Err(e) => {
                     counters.read_errors += 1;
                     if counters.read_errors == 1 {
-                        eprintln!("ftloc: warning: a wrench message could not be read ({e}); counted as malformed");
+                        crate::output::warn(&format!(
+                            "a wrench message could not be read ({e}); counted as malformed"
+                        ));
                     }
                     counters.malformed += 1;
                     continue;

@@ -207,10 +207,10 @@ impl Pipeline {
         let (f, t) = match estimate_noise_from_differences(&wrenches) {
             Ok(n) => (n.force_std_n(), n.torque_std_nm()),
             Err(e) => {
-                eprintln!(
-                    "ftloc: warning: cannot estimate the sensor noise from the warm-up ({e}); \
+                crate::output::warn(&format!(
+                    "cannot estimate the sensor noise from the warm-up ({e}); \
                      using the quantisation step (give --force-std and --torque-std)"
-                );
+                ));
                 (Vector3::repeat(0.0), Vector3::repeat(0.0))
             }
         };

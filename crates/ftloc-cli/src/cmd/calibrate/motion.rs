@@ -28,7 +28,7 @@ use ftloc_core::{ImuReading, Sample};
 use ftloc_io::payload_json::MotionCalibrationJson;
 use nalgebra::Vector3;
 
-use super::locate::input::Input;
+use crate::input::Input;
 
 /// Samples held back for the noise estimate (2 s at 1 kHz).
 pub const NOISE_SAMPLES: usize = 2048;
@@ -58,7 +58,7 @@ pub fn calibrate(
     gravity_world: Vector3<f64>,
     window_secs: Option<f64>,
     on_warning: &mut dyn FnMut(&[String]),
-) -> anyhow::Result<super::calibrate::Calibration> {
+) -> anyhow::Result<super::Calibration> {
     let name = source.name();
     let mut head: Vec<Sample> = Vec::with_capacity(NOISE_SAMPLES);
     for sample in source.by_ref() {
@@ -95,7 +95,7 @@ pub fn calibrate(
     })?;
     let json = MotionCalibrationJson::new(&result, used);
     let table = report(&name, &json);
-    Ok(super::calibrate::Calibration::FreeMotion { json, table })
+    Ok(super::Calibration::FreeMotion { json, table })
 }
 
 /// The IMU path: block means of `block_secs` ([`BlockMeans`]: no
