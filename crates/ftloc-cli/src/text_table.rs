@@ -1,5 +1,7 @@
-//! Plain-text tables whose columns line up: each column as wide as its
-//! widest cell (counted in characters, so `±` and `°` count once).
+//! Tables: one type, two renderers. Plain text whose columns line up (each
+//! column as wide as its widest cell, counted in characters, so `±` and `°`
+//! count once: [`TextTable::render`]), and Markdown
+//! ([`TextTable::render_markdown`]).
 
 use std::fmt::Write as _;
 
@@ -75,6 +77,32 @@ impl TextTable {
     }
 }
 
+impl TextTable {
+    /// The table in Markdown: the header, a `|---|` rule, one line per row;
+    /// a cell as ` text `, an empty one as one space (the alignments are
+    /// the plain renderer's only).
+    pub fn render_markdown(&self) -> String {
+        let line = |cells: &[String]| {
+            let mut line = String::from("|");
+            for cell in cells {
+                if cell.is_empty() {
+                    line.push_str(" |");
+                } else {
+                    let _ = write!(line, " {cell} |");
+                }
+            }
+            line
+        };
+        let mut out = String::new();
+        let _ = writeln!(out, "{}", line(&self.header));
+        let _ = writeln!(out, "|{}", "---|".repeat(self.header.len()));
+        for row in &self.rows {
+            let _ = writeln!(out, "{}", line(row));
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -91,5 +119,20 @@ mod tests {
         let ends: Vec<usize> = lines.iter().map(|l| l.chars().count()).collect();
         assert!(ends.iter().all(|e| *e == ends[0]), "{text}");
         assert!(lines[2].starts_with("  longer name"), "{text}");
+    }
+
+    #[test]
+    fn markdown_has_a_rule_and_one_space_for_an_empty_cell() {
+        let mut t = TextTable::new(&[
+            ("name", Align::Left),
+            ("value (mm)", Align::Right),
+            ("note", Align::Left),
+        ]);
+        t.row(vec!["**RMS**".into(), "1.5".into()]);
+        t.row(vec!["b".into(), String::new(), "x".into()]);
+        assert_eq!(
+            t.render_markdown(),
+            "| name | value (mm) | note |\n|---|---|---|\n| **RMS** | 1.5 | |\n| b | | x |\n"
+        );
     }
 }

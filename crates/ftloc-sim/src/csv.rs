@@ -16,7 +16,7 @@ use std::fmt::Write as _;
 use std::io::Write;
 
 use crate::error::Result;
-use crate::scenario::{OutputFormat, TorqueUnit};
+use crate::scenario::{OutputFormat, OutputTorqueUnit};
 use crate::simulate::orientation_wxyz;
 use crate::truth::Truth;
 use ftloc_core::{ImuReading, Sample};
@@ -56,13 +56,13 @@ impl<W: Write> CsvWriter<W> {
         line.clear();
         let w = &sample.wrench;
         let torque = |x: f64| match self.format.torque_unit {
-            TorqueUnit::Nm => x,
+            OutputTorqueUnit::Nm => x,
             // Re-round on the N·mm grid so that k/1e6 N·m prints as k/1e3 N·mm.
-            TorqueUnit::Nmm if self.counts_per_torque >= 1000.0 => {
+            OutputTorqueUnit::Nmm if self.counts_per_torque >= 1000.0 => {
                 let c = self.counts_per_torque / 1000.0;
                 (x * 1000.0 * c).round() / c
             }
-            TorqueUnit::Nmm => x * 1000.0,
+            OutputTorqueUnit::Nmm => x * 1000.0,
         };
         // Writing into a String cannot fail.
         let _ = write!(
@@ -115,8 +115,8 @@ impl<W: Write> CsvWriter<W> {
 /// "seed", "sensor", "rate_hz", "samples", "truth": "truth.json"}}`.
 pub fn sidecar(truth: &Truth, csv_file_name: &str) -> serde_json::Value {
     let torque_unit = match truth.settings.output.torque_unit {
-        TorqueUnit::Nm => "N*m",
-        TorqueUnit::Nmm => "N*mm",
+        OutputTorqueUnit::Nm => "N*m",
+        OutputTorqueUnit::Nmm => "N*mm",
     };
     let columns: Vec<serde_json::Value> = truth
         .columns

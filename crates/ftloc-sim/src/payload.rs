@@ -29,7 +29,7 @@ pub const GRAVITY_WORLD: [f64; 3] = [0.0, 0.0, -9.80665];
 
 /// Mass properties of the tool below the sensor.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Payload {
+pub struct MassProperties {
     /// Mass (kg); 0 for a weightless tool.
     pub mass_kg: f64,
     /// Centre of mass in the sensor frame (m).
@@ -44,7 +44,7 @@ pub struct Payload {
     pub gravity_world: Vector3<f64>,
 }
 
-impl Payload {
+impl MassProperties {
     /// A tool of `mass_kg` with centre of mass `com_m`, inertia of a solid
     /// cylinder of radius 2 cm and length `2 |com_z|` about it.
     pub fn new(mass_kg: f64, com_m: Vector3<f64>) -> Self {

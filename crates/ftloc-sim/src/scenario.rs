@@ -10,13 +10,13 @@ use crate::event::{ContactSpec, EventSpec, ForceProfile};
 use crate::imu::ImuModel;
 use crate::load::LoadSpec;
 use crate::motion::Motion;
-use crate::payload::Payload;
+use crate::payload::MassProperties;
 use crate::sensor::SensorModel;
 use crate::tool::{Site, Tool};
 
 /// Unit of the torque columns written to the CSV log.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum TorqueUnit {
+pub enum OutputTorqueUnit {
     /// Newton-metres (the default of the log format).
     #[serde(rename = "Nm")]
     Nm,
@@ -41,7 +41,7 @@ pub struct OutputFormat {
     /// Write the `qw,qx,qy,qz` columns of `world_from_sensor`.
     pub orientation_columns: bool,
     /// Unit of the torque columns.
-    pub torque_unit: TorqueUnit,
+    pub torque_unit: OutputTorqueUnit,
     /// Header spelling.
     pub column_style: ColumnStyle,
     /// Write the `px,py,pz` columns: the sensor origin in the world (m).
@@ -58,7 +58,7 @@ impl Default for OutputFormat {
     fn default() -> Self {
         Self {
             orientation_columns: false,
-            torque_unit: TorqueUnit::Nm,
+            torque_unit: OutputTorqueUnit::Nm,
             column_style: ColumnStyle::Standard,
             position_columns: false,
             imu_columns: false,
@@ -168,7 +168,7 @@ pub struct Scenario {
     /// The tool's geometry.
     pub tool: Tool,
     /// The tool's mass properties.
-    pub payload: Payload,
+    pub payload: MassProperties,
     /// The wrist's motion.
     pub motion: Motion,
     /// Quiet time before the first event (s, >= 0.3 for bias estimation).
@@ -294,7 +294,7 @@ impl Scenario {
             description: "The sensor at rest: no contact, no motion.".into(),
             sensor,
             tool: Tool::default_probe(),
-            payload: Payload::none(),
+            payload: MassProperties::none(),
             motion: Motion::pointing_down(),
             lead_in_secs: 0.5,
             gap_secs: 0.5,
@@ -454,7 +454,7 @@ mod presets {
             description: description.into(),
             sensor: SensorModel::preset(sensor).unwrap_or_else(|_| unreachable!("preset names are fixed")),
             tool: Tool::default_probe(),
-            payload: Payload::new(0.12, Vector3::new(0.0, 0.0, 0.06)),
+            payload: MassProperties::new(0.12, Vector3::new(0.0, 0.0, 0.06)),
             motion: tilted_down(),
             lead_in_secs: 0.5,
             gap_secs: 0.8,
@@ -570,7 +570,7 @@ mod presets {
             "Three presses on a cylindrical tool (ATI Gamma) with 2 spikes/s of 40 sigma and 1 % dropped samples.",
             "gamma",
         );
-        s.payload = Payload::new(0.3, Vector3::new(0.0, 0.0, 0.07));
+        s.payload = MassProperties::new(0.3, Vector3::new(0.0, 0.0, 0.07));
         s.events = vec![
             EventSpec::single(
                 ForceProfile::press(10.0),
@@ -628,7 +628,7 @@ mod presets {
             "gamma",
         );
         s.sensor.rate_hz = 7000.0;
-        s.payload = Payload::new(0.3, Vector3::new(0.0, 0.0, 0.07));
+        s.payload = MassProperties::new(0.3, Vector3::new(0.0, 0.0, 0.07));
         s.gap_secs = 0.4;
         let imp = |ms: f64, peak: f64| ForceProfile::Impact {
             duration_secs: ms * 1e-3,
@@ -705,7 +705,7 @@ mod presets {
             "mini45",
         );
         s.sensor.rate_hz = 500.0;
-        s.payload = Payload::new(0.8, Vector3::new(0.004, -0.003, 0.065));
+        s.payload = MassProperties::new(0.8, Vector3::new(0.004, -0.003, 0.065));
         s.motion = Motion::Waypoints {
             poses_wxyz: pose_set(&[(0.0, 0.0), (40.0, 30.0), (55.0, 150.0), (35.0, 260.0), (60.0, 330.0)]),
             hold_secs: 0.4,
@@ -743,7 +743,7 @@ mod presets {
             "A box gripper (ATI Gamma): one single contact, then two events with a second simultaneous contact.",
             "gamma",
         );
-        s.payload = Payload::new(0.5, Vector3::new(0.0, 0.0, 0.07));
+        s.payload = MassProperties::new(0.5, Vector3::new(0.0, 0.0, 0.07));
         let edge = Site::Edge {
             axis: 2,
             first_positive: false,
@@ -792,7 +792,7 @@ mod presets {
         s.sensor.drift_force_n_per_s = 0.0;
         s.sensor.drift_torque_nm_per_s = 0.0;
         s.sensor.cross_talk = 0.0;
-        s.payload = Payload::new(0.8, Vector3::new(0.004, -0.003, 0.065));
+        s.payload = MassProperties::new(0.8, Vector3::new(0.004, -0.003, 0.065));
         let poses = pose_set(&[
             (0.0, 0.0),
             (45.0, 0.0),
@@ -830,13 +830,13 @@ mod presets {
             tip_radius_m: 0.0015,
             shaft_radius_m: 0.002,
         };
-        s.payload = Payload::new(0.015, Vector3::new(0.0, 0.0, 0.02));
+        s.payload = MassProperties::new(0.015, Vector3::new(0.0, 0.0, 0.02));
         let tool = s.tool.clone();
         s.events = vec![
             EventSpec::single(ForceProfile::press(3.0), contact(&tool, tip(0.0, 0.0), "tip end")),
             EventSpec::single(ForceProfile::press(2.5), contact(&tool, tip(40.0, 300.0), "tip side")),
         ];
-        s.output.torque_unit = TorqueUnit::Nmm;
+        s.output.torque_unit = OutputTorqueUnit::Nmm;
         Ok(s)
     }
 }

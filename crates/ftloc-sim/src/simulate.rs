@@ -27,9 +27,9 @@ use crate::dmath::{atan2, degrees, wxyz};
 use crate::error::Result;
 use crate::event::{MAX_CONTACTS, Wander};
 use crate::motion::Motion;
-use crate::payload::{Payload, PayloadJson, rows};
+use crate::payload::{MassProperties, PayloadJson, rows};
 use crate::rng::Rng;
-use crate::scenario::{Scenario, SpikeShape, TorqueUnit};
+use crate::scenario::{OutputTorqueUnit, Scenario, SpikeShape};
 use crate::sensor::{SensorInstance, quantise};
 use crate::truth::{ContactTruth, EventTruth, FaultTruth, NoiseTruth, SpikeTruth, TRUTH_FORMAT, Truth, arr};
 
@@ -385,8 +385,8 @@ impl Simulator {
             columns,
             force_unit: "N".into(),
             torque_unit: match s.output.torque_unit {
-                TorqueUnit::Nm => "Nm".into(),
-                TorqueUnit::Nmm => "Nmm".into(),
+                OutputTorqueUnit::Nm => "Nm".into(),
+                OutputTorqueUnit::Nmm => "Nmm".into(),
             },
             orientation_columns: s.output.orientation_columns,
             noise_std: NoiseTruth {
@@ -681,7 +681,7 @@ const PEAK_SEARCH_STEPS: u32 = 400;
 /// The largest inertial force `m |a_c|` (N) of the move `[t0, t1]`, over
 /// [`PEAK_SEARCH_STEPS`] evenly spaced instants: the nominal peak of a
 /// `motion` event of a [`Motion::Trajectory`].
-fn peak_inertial_force_n(payload: &Payload, motion: &Motion, t0: f64, t1: f64) -> f64 {
+fn peak_inertial_force_n(payload: &MassProperties, motion: &Motion, t0: f64, t1: f64) -> f64 {
     (0..=PEAK_SEARCH_STEPS)
         .map(|i| {
             let st = motion.state(t0 + (t1 - t0) * f64::from(i) / f64::from(PEAK_SEARCH_STEPS));

@@ -121,11 +121,34 @@ fn condition(results: &PaperResults, m: Method, threshold_mm: f64) -> Option<&Co
         .find(|c| c.method == m && (c.threshold_mm - threshold_mm).abs() < 1e-12)
 }
 
-/// The Markdown report.
+/// The Markdown report: the setting, the source's three tables, the
+/// distance from the bound, when the claims hold, the sensors, the figures
+/// and the caveats, in that order.
 pub fn markdown(results: &PaperResults, wall_secs: f64, command: &str, plots: &[&str]) -> String {
     let mut s = String::new();
+    intro(&mut s, results, wall_secs, command);
+    what_was_simulated(&mut s, results);
+    table1(&mut s, results);
+    table2(&mut s, results);
+    table3(&mut s, results);
+    distance_from_bound(&mut s, results);
+    conditions(&mut s, results);
+    sensors(&mut s, results);
+    figures(&mut s, results, plots);
+    caveats(&mut s);
+    s
+}
+
+/// A table of these column headers (the Markdown renderer ignores the
+/// alignment).
+fn md_table(columns: &[&str]) -> TextTable {
+    let columns: Vec<(&str, Align)> = columns.iter().map(|c| (*c, Align::Left)).collect();
+    TextTable::new(&columns)
+}
+
+/// The title, what the source and this report are, and how it was made.
+fn intro(s: &mut String, results: &PaperResults, wall_secs: f64, command: &str) {
     let c = &results.config;
-    let (force_std, torque_std) = c.sensor.effective_noise_std();
     let _ = writeln!(s, "# The source's experiments, reproduced in simulation\n");
     let _ = writeln!(
         s,
@@ -152,7 +175,13 @@ pub fn markdown(results: &PaperResults, wall_secs: f64, command: &str, plots: &[
         results.trials,
         wall_secs
     );
+}
 
+/// The simulated sensor, probe, workpiece, press, preprocessing, methods
+/// and bound.
+fn what_was_simulated(s: &mut String, results: &PaperResults) {
+    let c = &results.config;
+    let (force_std, torque_std) = c.sensor.effective_noise_std();
     let _ = writeln!(s, "## What was simulated\n");
     let _ = writeln!(
         s,
@@ -220,49 +249,59 @@ pub fn markdown(results: &PaperResults, wall_secs: f64, command: &str, plots: &[
          \"Bound\" columns give its root-mean-square radius √trace. Efficiency = bound / observed \
          mean squared error (1 = at the bound).\n"
     );
+}
 
-    // Table 1.
+/// Table 1: the error at 10 random points, its RMS and efficiency, and the
+/// same with an ideal calibration.
+fn table1(s: &mut String, results: &PaperResults) {
+    let c = &results.config;
     let _ = writeln!(s, "## Table 1: accuracy at 10 random points\n");
-    let _ = writeln!(
-        s,
-        "| Point | Face | Tilt (°) | Spread (°) | Traditional | Source method | Source, wide pairs | ftloc lsq | ftloc robust | Bound | Published (source, physical rig): traditional | Published (source, physical rig): proposed |"
-    );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut t = md_table(&[
+        "Point",
+        "Face",
+        "Tilt (°)",
+        "Spread (°)",
+        "Traditional",
+        "Source method",
+        "Source, wide pairs",
+        "ftloc lsq",
+        "ftloc robust",
+        "Bound",
+        "Published (source, physical rig): traditional",
+        "Published (source, physical rig): proposed",
+    ]);
     for r in &results.table1 {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {:.1} | {:.1} | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} |",
-            r.point,
-            r.face,
-            r.tilt_deg,
-            r.spread_deg,
-            mm(r.error_mm[Method::Traditional.index()]),
-            mm(r.error_mm[Method::Paper.index()]),
-            mm(r.error_mm[Method::PaperWide.index()]),
-            mm(r.error_mm[Method::Lsq.index()]),
-            mm(r.error_mm[Method::Robust.index()]),
+        let mut row = vec![
+            r.point.to_string(),
+            r.face.clone(),
+            format!("{:.1}", r.tilt_deg),
+            format!("{:.1}", r.spread_deg),
+        ];
+        row.extend(METHODS.iter().map(|m| mm(r.error_mm[m.index()])));
+        row.extend([
             mm(r.bound_rms_mm),
-            r.published_mm.0,
-            r.published_mm.1
-        );
+            format!("{:.2}", r.published_mm.0),
+            format!("{:.2}", r.published_mm.1),
+        ]);
+        t.row(row);
     }
     let t1 = &results.table1_summary;
     let pub_trad = rms(published::TABLE1_MM.iter().map(|p| p.0));
     let pub_prop = rms(published::TABLE1_MM.iter().map(|p| p.1));
-    let cells = |f: &dyn Fn(Method) -> String| METHODS.iter().map(|m| f(*m)).collect::<Vec<_>>().join(" | ");
-    let _ = writeln!(
-        s,
-        "| **RMS** | | | | {} | {} | {:.2} | {:.2} |",
-        cells(&|m| format!("**{}**", mm(t1.rms_error_mm[m.index()]))),
-        mm(t1.bound_rms_mm),
-        pub_trad,
-        pub_prop
+    let mut rms_row = vec!["**RMS**".to_owned(), String::new(), String::new(), String::new()];
+    rms_row.extend(
+        METHODS
+            .iter()
+            .map(|m| format!("**{}**", mm(t1.rms_error_mm[m.index()]))),
     );
-    let _ = writeln!(
-        s,
-        "| **Efficiency** | | | | {} | 1 | | |\n",
-        cells(&|m| ratio(t1.efficiency[m.index()]))
-    );
+    rms_row.extend([mm(t1.bound_rms_mm), format!("{pub_trad:.2}"), format!("{pub_prop:.2}")]);
+    t.row(rms_row);
+    let mut efficiency_row = vec!["**Efficiency**".to_owned(), String::new(), String::new(), String::new()];
+    efficiency_row.extend(METHODS.iter().map(|m| ratio(t1.efficiency[m.index()])));
+    efficiency_row.push("1".to_owned());
+    t.row(efficiency_row);
+    s.push_str(&t.render_markdown());
+    s.push('\n');
     let ideal = &results.table1_ideal_summary;
     let _ = writeln!(
         s,
@@ -277,8 +316,10 @@ pub fn markdown(results: &PaperResults, wall_secs: f64, command: &str, plots: &[
         mm(ideal.bound_rms_mm),
         100.0 * c.sensor.cross_talk
     );
+}
 
-    // Table 2.
+/// Table 2: the repeatability at 6 points.
+fn table2(s: &mut String, results: &PaperResults) {
     let _ = writeln!(s, "## Table 2: repeatability (10 presses at each of 6 points)\n");
     let _ = writeln!(
         s,
@@ -287,36 +328,37 @@ pub fn markdown(results: &PaperResults, wall_secs: f64, command: &str, plots: &[
          from 6 to 14 N between presses. With 10 presses a standard deviation is itself uncertain \
          by about ±24 %.\n"
     );
-    let _ = writeln!(
-        s,
-        "| Point | Face | Source method | Source, wide pairs | ftloc lsq | ftloc robust | Bound | Published (source, physical rig) |"
-    );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    let mut t = md_table(&[
+        "Point",
+        "Face",
+        "Source method",
+        "Source, wide pairs",
+        "ftloc lsq",
+        "ftloc robust",
+        "Bound",
+        "Published (source, physical rig)",
+    ]);
     for r in &results.table2 {
         let p = r.published_mm;
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} | {} | {:.2} / {:.2} / {:.2} / {:.2} |",
-            r.point,
-            r.face,
-            quad(r.std_mm[Method::Paper.index()]),
-            quad(r.std_mm[Method::PaperWide.index()]),
-            quad(r.std_mm[Method::Lsq.index()]),
-            quad(r.std_mm[Method::Robust.index()]),
+        let mut row = vec![r.point.clone(), r.face.clone()];
+        row.extend(LOCALIZERS.iter().map(|m| quad(r.std_mm[m.index()])));
+        row.extend([
             quad(r.bound_std_mm),
-            p.0,
-            p.1,
-            p.2,
-            p.3
-        );
+            format!("{:.2} / {:.2} / {:.2} / {:.2}", p.0, p.1, p.2, p.3),
+        ]);
+        t.row(row);
     }
+    s.push_str(&t.render_markdown());
     let _ = writeln!(
         s,
         "\nThe traditional method's scatter is small because it does not estimate the position along the \
          line at all: it assumes it (and is biased by the wrong length, Table 1).\n"
     );
+}
 
-    // Table 3.
+/// Table 3: a deforming workpiece.
+fn table3(s: &mut String, results: &PaperResults) {
+    let c = &results.config;
     let _ = writeln!(s, "## Table 3: deformation (5 sets of 10 presses)\n");
     let _ = writeln!(
         s,
@@ -327,31 +369,30 @@ pub fn markdown(results: &PaperResults, wall_secs: f64, command: &str, plots: &[
         c.deformation_m.0 * 1e3,
         c.deformation_m.1 * 1e3
     );
-    let _ = writeln!(
-        s,
-        "| Set | Traditional | Source method | Source, wide pairs | ftloc lsq | ftloc robust | Bound (RMS) | Published (source, physical rig) |"
-    );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    let mut t = md_table(&[
+        "Set",
+        "Traditional",
+        "Source method",
+        "Source, wide pairs",
+        "ftloc lsq",
+        "ftloc robust",
+        "Bound (RMS)",
+        "Published (source, physical rig)",
+    ]);
     for r in &results.table3 {
         let p = r.published_mm;
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} | {} | {:.2} / {:.2} / {:.2} |",
-            r.set,
-            triple(r.stats_mm[Method::Traditional.index()]),
-            triple(r.stats_mm[Method::Paper.index()]),
-            triple(r.stats_mm[Method::PaperWide.index()]),
-            triple(r.stats_mm[Method::Lsq.index()]),
-            triple(r.stats_mm[Method::Robust.index()]),
-            mm(r.bound_rms_mm),
-            p.0,
-            p.1,
-            p.2
-        );
+        let mut row = vec![r.set.to_string()];
+        row.extend(METHODS.iter().map(|m| triple(r.stats_mm[m.index()])));
+        row.extend([mm(r.bound_rms_mm), format!("{:.2} / {:.2} / {:.2}", p.0, p.1, p.2)]);
+        t.row(row);
     }
-    let _ = writeln!(s);
+    s.push_str(&t.render_markdown());
+    s.push('\n');
+}
 
-    // Distance from the bound.
+/// Each method's efficiency in each table and sweep.
+fn distance_from_bound(s: &mut String, results: &PaperResults) {
+    let c = &results.config;
     let _ = writeln!(s, "## How far each method is from the Cramér–Rao bound\n");
     let _ = writeln!(
         s,
@@ -365,45 +406,57 @@ pub fn markdown(results: &PaperResults, wall_secs: f64, command: &str, plots: &[
         100.0 * (2.0 / c.sweep_trials as f64).sqrt(),
         results.spread_sweep.points.len() + results.samples_sweep.points.len() + results.noise_sweep.points.len()
     );
-    let _ = writeln!(
-        s,
-        "| Method | Table 1 | Table 1, ideal calibration | Table 2 (mean over points) | Sweeps: median [min, max] | RMS error / bound at {:.0}° cone, ~{:.0} samples |",
+    let at_base_header = format!(
+        "RMS error / bound at {:.0}° cone, ~{:.0} samples",
         c.cone_half_angle_deg,
         base_point(results).map_or(0.0, |p| p.mean_samples)
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    let mut t = md_table(&[
+        "Method",
+        "Table 1",
+        "Table 1, ideal calibration",
+        "Table 2 (mean over points)",
+        "Sweeps: median [min, max]",
+        &at_base_header,
+    ]);
     for m in METHODS {
-        let t2: Vec<f64> = results.table2.iter().filter_map(|r| r.efficiency[m.index()]).collect();
-        let t2_mean = (!t2.is_empty()).then(|| t2.iter().sum::<f64>() / t2.len() as f64);
-        let sw = sweep_efficiencies(results, m);
-        let range = if sw.is_empty() {
-            "— (no probe length in the sweeps)".to_string()
-        } else {
-            let lo = sw.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = sw.iter().copied().fold(0.0, f64::max);
-            format!(
-                "{} [{}, {}]",
-                ratio(median(sw.clone())),
-                ratio(Some(lo)),
-                ratio(Some(hi))
-            )
-        };
-        let at_base =
-            base_point(results).and_then(|p| Some(p.summary.rms_error_mm[m.index()]? / p.summary.bound_rms_mm?));
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} |",
-            m.label(),
-            ratio(t1.efficiency[m.index()]),
-            ratio(ideal.efficiency[m.index()]),
-            ratio(t2_mean),
-            range,
-            at_base.map_or("—".into(), |r| format!("{r:.2}×"))
-        );
+        t.row(efficiency_row(results, m));
     }
-    let _ = writeln!(s);
+    s.push_str(&t.render_markdown());
+    s.push('\n');
+}
 
-    // Conditions.
+/// One method's row of [`distance_from_bound`].
+fn efficiency_row(results: &PaperResults, m: Method) -> Vec<String> {
+    let t2: Vec<f64> = results.table2.iter().filter_map(|r| r.efficiency[m.index()]).collect();
+    let t2_mean = (!t2.is_empty()).then(|| t2.iter().sum::<f64>() / t2.len() as f64);
+    let sw = sweep_efficiencies(results, m);
+    let range = if sw.is_empty() {
+        "— (no probe length in the sweeps)".to_string()
+    } else {
+        let lo = sw.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = sw.iter().copied().fold(0.0, f64::max);
+        format!(
+            "{} [{}, {}]",
+            ratio(median(sw.clone())),
+            ratio(Some(lo)),
+            ratio(Some(hi))
+        )
+    };
+    let at_base = base_point(results).and_then(|p| Some(p.summary.rms_error_mm[m.index()]? / p.summary.bound_rms_mm?));
+    vec![
+        m.label().to_owned(),
+        ratio(results.table1_summary.efficiency[m.index()]),
+        ratio(results.table1_ideal_summary.efficiency[m.index()]),
+        ratio(t2_mean),
+        range,
+        at_base.map_or("—".into(), |r| format!("{r:.2}×")),
+    ]
+}
+
+/// When the source's sub-millimetre claims hold, and the verdict.
+fn conditions(s: &mut String, results: &PaperResults) {
+    let c = &results.config;
     let _ = writeln!(s, "## When the source's sub-millimetre claims hold\n");
     let _ = writeln!(
         s,
@@ -413,30 +466,34 @@ pub fn markdown(results: &PaperResults, wall_secs: f64, command: &str, plots: &[
          the threshold:\n",
         c.cone_half_angle_deg
     );
-    let _ = writeln!(
-        s,
-        "| Method | Threshold | Friction-cone half-angle | Samples per press | Force noise σ |"
-    );
-    let _ = writeln!(s, "|---|---|---|---|---|");
+    let mut t = md_table(&[
+        "Method",
+        "Threshold",
+        "Friction-cone half-angle",
+        "Samples per press",
+        "Force noise σ",
+    ]);
     for threshold in [1.0, 0.5] {
         for m in LOCALIZERS {
             if let Some(cond) = condition(results, m, threshold) {
-                let _ = writeln!(
-                    s,
-                    "| {} | < {} mm | {} | {} | {} |",
-                    m.label(),
-                    threshold,
+                t.row(vec![
+                    m.label().to_owned(),
+                    format!("< {threshold} mm"),
                     describe_min(&results.spread_sweep, cond.min_cone_half_angle_deg, "°", 1),
                     describe_min(&results.samples_sweep, cond.min_samples, "", 0),
                     describe_max(&results.noise_sweep, cond.max_force_noise_n, " N"),
-                );
+                ]);
             }
         }
     }
-    let _ = writeln!(s);
+    s.push_str(&t.render_markdown());
+    s.push('\n');
     let _ = writeln!(s, "{}\n", verdict(results));
+}
 
-    // Sensors.
+/// The same press with each sensor preset.
+fn sensors(s: &mut String, results: &PaperResults) {
+    let c = &results.config;
     let _ = writeln!(s, "### The same press with each sensor preset\n");
     let _ = writeln!(
         s,
@@ -444,32 +501,37 @@ pub fn markdown(results: &PaperResults, wall_secs: f64, command: &str, plots: &[
          50 mm probe and 3 N so that it does not saturate. RMS error (mm) over {} presses.\n",
         c.cone_half_angle_deg, c.sweep_trials
     );
-    let _ = writeln!(
-        s,
-        "| Sensor | Rate (Hz) | Probe, force | σ force (N) | σ torque (N·m) | Source method | Source, wide pairs | ftloc lsq | ftloc robust | Bound |"
-    );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    let mut t = md_table(&[
+        "Sensor",
+        "Rate (Hz)",
+        "Probe, force",
+        "σ force (N)",
+        "σ torque (N·m)",
+        "Source method",
+        "Source, wide pairs",
+        "ftloc lsq",
+        "ftloc robust",
+        "Bound",
+    ]);
     for r in &results.sensors {
         let sm = &r.point.summary;
-        let _ = writeln!(
-            s,
-            "| {} | {:.0} | {:.0} mm, {:.0} N | {:.4} | {:.6} | {} | {} | {} | {} | {} |",
-            r.description,
-            r.rate_hz,
-            r.probe_length_m * 1e3,
-            r.peak_force_n,
-            r.force_noise_n,
-            r.torque_noise_nm,
-            mm(sm.rms_error_mm[Method::Paper.index()]),
-            mm(sm.rms_error_mm[Method::PaperWide.index()]),
-            mm(sm.rms_error_mm[Method::Lsq.index()]),
-            mm(sm.rms_error_mm[Method::Robust.index()]),
-            mm(sm.bound_rms_mm)
-        );
+        let mut row = vec![
+            r.description.clone(),
+            format!("{:.0}", r.rate_hz),
+            format!("{:.0} mm, {:.0} N", r.probe_length_m * 1e3, r.peak_force_n),
+            format!("{:.4}", r.force_noise_n),
+            format!("{:.6}", r.torque_noise_nm),
+        ];
+        row.extend(LOCALIZERS.iter().map(|m| mm(sm.rms_error_mm[m.index()])));
+        row.push(mm(sm.bound_rms_mm));
+        t.row(row);
     }
-    let _ = writeln!(s);
+    s.push_str(&t.render_markdown());
+    s.push('\n');
+}
 
-    // Figures.
+/// The plots with their captions, and each sweep's data as a table.
+fn figures(s: &mut String, results: &PaperResults, plots: &[&str]) {
     let _ = writeln!(s, "## Figures\n");
     let captions = [
         "RMS error against the half-angle of the friction cone inside which the force direction wanders (the spread of the force directions; the measured spread is about 1.4× the half-angle).",
@@ -485,30 +547,35 @@ pub fn markdown(results: &PaperResults, wall_secs: f64, command: &str, plots: &[
     );
     for sweep in [&results.spread_sweep, &results.samples_sweep, &results.noise_sweep] {
         let _ = writeln!(s, "**{}** ({})\n", sweep.name, sweep.x_label);
-        let _ = writeln!(
-            s,
-            "| x | spread (°) | Source method | Source, wide pairs | ftloc lsq | ftloc robust | Bound | efficiency lsq | efficiency robust |"
-        );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+        let mut t = md_table(&[
+            "x",
+            "spread (°)",
+            "Source method",
+            "Source, wide pairs",
+            "ftloc lsq",
+            "ftloc robust",
+            "Bound",
+            "efficiency lsq",
+            "efficiency robust",
+        ]);
         for p in &sweep.points {
             let e = &p.summary;
-            let _ = writeln!(
-                s,
-                "| {} | {:.1} | {} | {} | {} | {} | {} | {} | {} |",
-                sig3(p.x),
-                p.mean_spread_deg,
-                mm(e.rms_error_mm[Method::Paper.index()]),
-                mm(e.rms_error_mm[Method::PaperWide.index()]),
-                mm(e.rms_error_mm[Method::Lsq.index()]),
-                mm(e.rms_error_mm[Method::Robust.index()]),
+            let mut row = vec![sig3(p.x), format!("{:.1}", p.mean_spread_deg)];
+            row.extend(LOCALIZERS.iter().map(|m| mm(e.rms_error_mm[m.index()])));
+            row.extend([
                 mm(e.bound_rms_mm),
                 ratio(e.efficiency[Method::Lsq.index()]),
-                ratio(e.efficiency[Method::Robust.index()])
-            );
+                ratio(e.efficiency[Method::Robust.index()]),
+            ]);
+            t.row(row);
         }
-        let _ = writeln!(s);
+        s.push_str(&t.render_markdown());
+        s.push('\n');
     }
+}
 
+/// What the simulation cannot say.
+fn caveats(s: &mut String) {
     let _ = writeln!(s, "## Caveats\n");
     let _ = writeln!(
         s,
@@ -524,7 +591,6 @@ pub fn markdown(results: &PaperResults, wall_secs: f64, command: &str, plots: &[
          pairs\" is read as consecutive samples. Its accuracy depends strongly on that reading, hence \
          the wide-pairs column.\n* Re-run with `--seed N` for another draw of every random choice."
     );
-    s
 }
 
 /// One paragraph stating, from the run, when the claims hold.
@@ -584,11 +650,20 @@ fn verdict(results: &PaperResults) -> String {
     s
 }
 
-/// The tables for the terminal: aligned columns, full names.
+/// The tables for the terminal: aligned columns, full names (Tables 1-3
+/// and when the error stays below 1 mm).
 pub fn terminal(results: &PaperResults) -> String {
     let mut s = String::new();
+    terminal_table1(&mut s, results);
+    terminal_table2(&mut s, results);
+    terminal_table3(&mut s, results);
+    terminal_conditions(&mut s, results);
+    s
+}
+
+/// Table 1 for the terminal, with its RMS row.
+fn terminal_table1(s: &mut String, results: &PaperResults) {
     let r = Align::Right;
-    let l = Align::Left;
     let _ = writeln!(
         s,
         "Table 1: error at each of 10 points (mm). \"Published\" columns quote the source's own results, \
@@ -633,7 +708,12 @@ pub fn terminal(results: &PaperResults) -> String {
         s,
         "  (bound: the Cramér–Rao bound, the smallest RMS error any unbiased estimator can reach from these samples)"
     );
+}
 
+/// Table 2 for the terminal.
+fn terminal_table2(s: &mut String, results: &PaperResults) {
+    let r = Align::Right;
+    let l = Align::Left;
     let _ = writeln!(
         s,
         "\nTable 2: repeatability at 6 points, standard deviation over 10 presses (mm), x / y / z / overall"
@@ -658,7 +738,12 @@ pub fn terminal(results: &PaperResults) -> String {
         ]);
     }
     s.push_str(&t.render(2));
+}
 
+/// Table 3 for the terminal.
+fn terminal_table3(s: &mut String, results: &PaperResults) {
+    let r = Align::Right;
+    let l = Align::Left;
     let _ = writeln!(
         s,
         "\nTable 3: a deforming workpiece, 5 sets of 10 presses: max / mean / standard deviation of the error (mm)"
@@ -681,7 +766,11 @@ pub fn terminal(results: &PaperResults) -> String {
         ]);
     }
     s.push_str(&t.render(2));
+}
 
+/// When the error stays below 1 mm, for the terminal.
+fn terminal_conditions(s: &mut String, results: &PaperResults) {
+    let l = Align::Left;
     let _ = writeln!(
         s,
         "\nWhen the error stays below 1 mm RMS (base setting, one factor varied at a time):"
@@ -703,7 +792,6 @@ pub fn terminal(results: &PaperResults) -> String {
         }
     }
     s.push_str(&t.render(2));
-    s
 }
 
 #[cfg(test)]

@@ -22,8 +22,8 @@ use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOp
 use mcap::sans_io::summary_reader::{SummaryReadEvent, SummaryReader};
 
 use super::error::{BagError, TopicInfo};
+use super::message::{MessageMeta, TopicRequest};
 use super::msgs::same_type;
-use super::storage::{MessageMeta, TopicRequest};
 
 /// Bytes of a Message record before its payload: channel id (2), sequence
 /// (4), log time (8), publish time (8).

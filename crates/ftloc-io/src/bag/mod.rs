@@ -27,7 +27,11 @@ pub mod msgs;
 pub use error::{BagError, MessageFault, TopicInfo, TopicList};
 
 #[cfg(feature = "ros2")]
+mod decoded;
+#[cfg(feature = "ros2")]
 mod mcap_reader;
+#[cfg(feature = "ros2")]
+mod message;
 #[cfg(feature = "ros2")]
 pub mod metadata;
 #[cfg(feature = "ros2")]
@@ -50,7 +54,9 @@ pub mod track;
 mod writer;
 
 #[cfg(feature = "ros2")]
-pub use samples::{BagSamples, QUATERNION_NORM_TOLERANCE, REORDER_WINDOW, unit_quaternion};
+pub use decoded::{QUATERNION_NORM_TOLERANCE, REORDER_WINDOW, unit_quaternion};
+#[cfg(feature = "ros2")]
+pub use samples::BagSamples;
 #[cfg(feature = "ros2")]
 pub use writer::{
     BASELINE_SAMPLES, ContactMarkers, McapOptions, contact_markers, write_contacts_mcap, write_contacts_mcap_with,
@@ -122,11 +128,13 @@ pub fn is_bag_path(path: &Path) -> bool {
 mod imp {
     use std::path::Path;
 
+    use super::decoded::{Decoded, Decoder, TimedStream};
     use super::error::{BagError, TopicInfo, TopicList};
+    use super::message::TopicRequest;
     use super::motion_topic::{Motion, motion_track};
     use super::msgs::{IMU, POSE_STAMPED, WRENCH, WRENCH_STAMPED, WrenchStamped, same_type};
-    use super::samples::{BagSamples, Decoder, Payload, PoseSource, TimedStream};
-    use super::storage::{BagStorage, TopicRequest};
+    use super::samples::{BagSamples, PoseSource};
+    use super::storage::BagStorage;
     use super::tf::TfChain;
     use super::track::{HOLD_NS, Track};
     use super::{BagOptions, MotionTopic};
@@ -137,48 +145,6 @@ mod imp {
     /// The topics of the bag at `path` with their types and message counts.
     pub fn list_topics(path: &Path) -> Result<Vec<TopicInfo>, BagError> {
         Ok(BagStorage::open(path)?.topics()?.into_iter().map(|(t, _)| t).collect())
-    }
-
-    pub(super) fn find_topic(
-        storage: &BagStorage,
-        topics: &[(TopicInfo, String)],
-        name: &str,
-        accepted: &[&str],
-    ) -> Result<TopicInfo, BagError> {
-        let all = || TopicList(topics.iter().map(|(t, _)| t.clone()).collect());
-        let matching: Vec<&(TopicInfo, String)> = topics.iter().filter(|(t, _)| t.name == name).collect();
-        let Some((first, _)) = matching.first() else {
-            return Err(BagError::TopicNotFound {
-                path: storage.path.clone(),
-                topic: name.to_string(),
-                topics: all(),
-            });
-        };
-        let Some((info, format)) = matching
-            .iter()
-            .find(|(t, _)| accepted.iter().any(|a| same_type(&t.type_name, a)))
-        else {
-            return Err(BagError::WrongType {
-                path: storage.path.clone(),
-                topic: name.to_string(),
-                found: first.type_name.clone(),
-                expected: accepted.join(" or "),
-            });
-        };
-        if format != "cdr" {
-            return Err(BagError::WrongEncoding {
-                path: storage.path.clone(),
-                topic: name.to_string(),
-                found: format.clone(),
-            });
-        }
-        if info.message_count == 0 {
-            return Err(BagError::EmptyTopic {
-                path: storage.path.clone(),
-                topic: name.to_string(),
-            });
-        }
-        Ok(info.clone())
     }
 
     /// The wrench topic `open` would read: `topic` if given (it must be a
@@ -200,7 +166,7 @@ mod imp {
     ) -> Result<TopicInfo, BagError> {
         let unstamped = |t: &TopicInfo| same_type(&t.type_name, WRENCH) && !same_type(&t.type_name, WRENCH_STAMPED);
         if let Some(name) = topic {
-            let info = find_topic(storage, topics, name, WRENCH_TYPES)?;
+            let info = storage.find_topic(topics, name, WRENCH_TYPES)?;
             if unstamped(&info) && !use_record_time {
                 return Err(BagError::UnstampedNeedsRecordTime {
                     path: storage.path.clone(),
@@ -226,7 +192,7 @@ mod imp {
                 path: storage.path.clone(),
                 topics: TopicList(topics.iter().map(|(t, _)| t.clone()).collect()),
             }),
-            [only] => find_topic(storage, topics, &only.name, WRENCH_TYPES),
+            [only] => storage.find_topic(topics, &only.name, WRENCH_TYPES),
             _ => Err(BagError::SeveralWrenchTopics {
                 path: storage.path.clone(),
                 topics: TopicList(wrench_topics),
@@ -296,14 +262,14 @@ mod imp {
         let orientation = match &options.orientation_topic {
             None => None,
             Some(name) => {
-                let info = find_topic(&storage, &topics, name, ORIENTATION_TYPES)?;
+                let info = storage.find_topic(&topics, name, ORIENTATION_TYPES)?;
                 let decoder = Decoder::for_type(&info.type_name).unwrap_or(Decoder::Pose);
                 let stream = storage.messages(vec![TopicRequest {
                     topic: info.name.clone(),
                     type_names: ORIENTATION_TYPES,
                 }]);
                 let stream = TimedStream::new(stream, decoder, options.use_record_time);
-                Some((info.name, Track::new(stream, Payload::orientation, HOLD_NS)))
+                Some((info.name, Track::new(stream, Decoded::orientation, HOLD_NS)))
             }
         };
         let mut notes = Vec::new();
@@ -322,7 +288,7 @@ mod imp {
             return Err(conflict("--orientation-topic and --pose-topic"));
         }
         let imu = motion_track(&storage, &topics, &options.imu_topic, Motion::Imu, options, &mut notes)?
-            .map(|(name, stream)| (name, Track::new(stream, Payload::imu, 0)));
+            .map(|(name, stream)| (name, Track::new(stream, Decoded::imu, 0)));
         let pose = if tf_frames {
             let Some(world) = &options.world_frame else {
                 return Err(BagError::Options {
@@ -352,7 +318,7 @@ mod imp {
                 (choice, _) => choice.clone(),
             };
             motion_track(&storage, &topics, &choice, Motion::Pose, options, &mut notes)?
-                .map(|(name, stream)| PoseSource::Topic(name, Box::new(Track::new(stream, Payload::pose, 0))))
+                .map(|(name, stream)| PoseSource::Topic(name, Box::new(Track::new(stream, Decoded::pose, 0))))
         };
         Ok(BagSamples {
             wrench: TimedStream::new(wrench_stream, decoder, options.use_record_time),

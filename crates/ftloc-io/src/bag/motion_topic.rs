@@ -5,10 +5,11 @@
 
 use super::BagOptions;
 use super::MotionTopic;
+use super::decoded::{Decoder, FrameIds, TimedStream, decode};
 use super::error::{BagError, TopicInfo, TopicList};
+use super::message::TopicRequest;
 use super::msgs::{IMU, POSE_STAMPED, same_type};
-use super::samples::{Decoder, FrameIds, TimedStream, decode};
-use super::storage::{BagStorage, TopicRequest};
+use super::storage::BagStorage;
 
 const IMU_TYPES: &[&str] = &[IMU];
 const POSE_TYPES: &[&str] = &[POSE_STAMPED];
@@ -73,7 +74,7 @@ pub(crate) fn motion_track(
     match choice {
         MotionTopic::Off => Ok(None),
         MotionTopic::Named(name) => {
-            let info = super::imp::find_topic(storage, topics, name, motion.types())?;
+            let info = storage.find_topic(topics, name, motion.types())?;
             Ok(Some((info.name.clone(), stream(&info.name))))
         }
         MotionTopic::Auto => {

@@ -12,8 +12,8 @@ use std::path::{Path, PathBuf};
 use rusqlite::{Connection, OpenFlags};
 
 use super::error::{BagError, TopicInfo};
+use super::message::{MessageMeta, TopicRequest};
 use super::msgs::same_type;
-use super::storage::{MessageMeta, TopicRequest};
 
 /// Rows fetched per query.
 pub const PAGE_ROWS: usize = 4096;

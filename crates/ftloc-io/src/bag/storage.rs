@@ -3,37 +3,12 @@
 
 use std::path::{Path, PathBuf};
 
-use super::error::{BagError, TopicInfo};
+use super::error::{BagError, TopicInfo, TopicList};
 use super::mcap_reader::{self, McapMessages};
+use super::message::{MessageMeta, RawMessage, TopicRequest};
 use super::metadata::{BagMetadata, FileCompression, METADATA_FILE};
+use super::msgs::same_type;
 use super::sqlite_reader::{self, SqliteMessages};
-
-/// A topic to read, and the types it may have.
-#[derive(Debug, Clone)]
-pub(crate) struct TopicRequest {
-    /// The topic name.
-    pub topic: String,
-    /// Accepted types (`pkg/msg/Type`).
-    pub type_names: &'static [&'static str],
-}
-
-/// When a message (of one of the requested topics) was recorded.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct MessageMeta {
-    /// Recording (log) time, ns since the epoch.
-    pub log_time_ns: u64,
-}
-
-/// One message of a requested topic.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct RawMessage<'a> {
-    /// Its recording time.
-    pub meta: MessageMeta,
-    /// The bytes as stored (still zstd-compressed under rosbag2 `MESSAGE` compression).
-    pub data: &'a [u8],
-    /// The data file holding it.
-    pub file: &'a Path,
-}
 
 /// A storage backend.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -178,6 +153,50 @@ impl BagStorage {
             }
         }
         Ok(all)
+    }
+
+    /// The topic `name` of `topics` (this bag's, from [`Self::topics`]): it
+    /// must exist, have one of the `accepted` types, be CDR and have messages.
+    pub(crate) fn find_topic(
+        &self,
+        topics: &[(TopicInfo, String)],
+        name: &str,
+        accepted: &[&str],
+    ) -> Result<TopicInfo, BagError> {
+        let all = || TopicList(topics.iter().map(|(t, _)| t.clone()).collect());
+        let matching: Vec<&(TopicInfo, String)> = topics.iter().filter(|(t, _)| t.name == name).collect();
+        let Some((first, _)) = matching.first() else {
+            return Err(BagError::TopicNotFound {
+                path: self.path.clone(),
+                topic: name.to_string(),
+                topics: all(),
+            });
+        };
+        let Some((info, format)) = matching
+            .iter()
+            .find(|(t, _)| accepted.iter().any(|a| same_type(&t.type_name, a)))
+        else {
+            return Err(BagError::WrongType {
+                path: self.path.clone(),
+                topic: name.to_string(),
+                found: first.type_name.clone(),
+                expected: accepted.join(" or "),
+            });
+        };
+        if format != "cdr" {
+            return Err(BagError::WrongEncoding {
+                path: self.path.clone(),
+                topic: name.to_string(),
+                found: format.clone(),
+            });
+        }
+        if info.message_count == 0 {
+            return Err(BagError::EmptyTopic {
+                path: self.path.clone(),
+                topic: name.to_string(),
+            });
+        }
+        Ok(info.clone())
     }
 
     /// A stream of the messages of `requests`, file after file.

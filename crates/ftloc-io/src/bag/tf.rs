@@ -34,11 +34,12 @@ use std::path::PathBuf;
 
 use nalgebra::{Isometry3, Translation3};
 
+use super::decoded::{finite3, unit_quaternion};
 use super::error::{BagError, MessageFault, TopicInfo, TopicList};
+use super::message::{RawMessage, TopicRequest};
 use super::metadata::FileCompression;
 use super::msgs::{TF_MESSAGE, TransformStamped, decode_tf_message, nanos_to_secs, same_type};
-use super::samples::{finite3, unit_quaternion};
-use super::storage::{BagStorage, MessageStream, RawMessage, TopicRequest};
+use super::storage::{BagStorage, MessageStream};
 use super::tf_tree::{Tree, frame_name};
 use super::track::{At, Coverage, MAX_GAP_NS, bracket};
 

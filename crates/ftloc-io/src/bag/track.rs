@@ -19,10 +19,10 @@
 use ftloc_core::sample::ImuReading;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 
+use super::decoded::{Decoded, TimedStream};
 use super::error::BagError;
 use super::orientation::slerp;
 pub use super::orientation::{HOLD_NS, MAX_GAP_NS};
-use super::samples::{Payload, TimedStream};
 
 /// A value that can be interpolated between two messages.
 pub trait Interpolate: Copy {
@@ -176,7 +176,7 @@ impl Coverage {
 /// One stream of a bag queried at non-decreasing times.
 pub(crate) struct Track<V> {
     stream: TimedStream,
-    extract: fn(Payload) -> Option<V>,
+    extract: fn(Decoded) -> Option<V>,
     hold_ns: i64,
     prev: Option<(i64, V)>,
     next: Option<(i64, V)>,
@@ -188,7 +188,7 @@ pub(crate) struct Track<V> {
 impl<V: Interpolate> Track<V> {
     /// The values that `extract` takes from `stream`'s messages, held within
     /// `hold_ns` of a message (0: never).
-    pub(crate) fn new(stream: TimedStream, extract: fn(Payload) -> Option<V>, hold_ns: i64) -> Self {
+    pub(crate) fn new(stream: TimedStream, extract: fn(Decoded) -> Option<V>, hold_ns: i64) -> Self {
         Self {
             stream,
             extract,

@@ -35,7 +35,7 @@ pub use trial::{METHODS, Method, N_METHODS, TrialOutcome, TrialSetup, run_trial}
 use crate::dmath::{degrees, radians};
 use crate::error::Result;
 use crate::event::{ContactSpec, ForceProfile};
-use crate::payload::Payload;
+use crate::payload::MassProperties;
 use crate::rng::Rng;
 use crate::sensor::SensorModel;
 use crate::tool::Tool;
@@ -469,7 +469,7 @@ fn probe_setup(config: &ExperimentConfig, sensor: &SensorModel, touch: &Touch, s
     TrialSetup {
         sensor: sensor.clone(),
         tool,
-        payload: Payload::new(0.12, Vector3::new(0.0, 0.0, 0.06)),
+        payload: MassProperties::new(0.12, Vector3::new(0.0, 0.0, 0.06)),
         world_from_sensor: touch.world_from_sensor,
         contact,
         profile: ForceProfile::press(config.peak_force_n),

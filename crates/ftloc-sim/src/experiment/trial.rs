@@ -29,7 +29,7 @@ use crate::dmath::wxyz;
 use crate::error::{Result, SimError};
 use crate::event::{ContactSpec, EventSpec, ForceProfile};
 use crate::motion::Motion;
-use crate::payload::Payload;
+use crate::payload::MassProperties;
 use crate::scenario::{Faults, OutputFormat, Scenario};
 use crate::sensor::SensorModel;
 use crate::simulate::simulate;
@@ -98,7 +98,7 @@ pub struct TrialSetup {
     /// The tool (a probe for the traditional method to make sense).
     pub tool: Tool,
     /// Tool mass properties (gravity is static: differences cancel it).
-    pub payload: Payload,
+    pub payload: MassProperties,
     /// The wrist's fixed orientation.
     pub world_from_sensor: UnitQuaternion<f64>,
     /// The contact.

@@ -30,14 +30,14 @@ use crate::dmath::{axis_angle, radians};
 use crate::error::Result;
 use crate::event::EventSpec;
 use crate::motion::{Motion, PoseWaypoint};
-use crate::payload::Payload;
+use crate::payload::MassProperties;
 use crate::tool::Site;
 
 /// The gripper's payload: 1.3 kg, centre of mass off the axis, a full
 /// inertia tensor.
-fn gripper_payload() -> Payload {
+fn gripper_payload() -> MassProperties {
     let turn = axis_angle(&Unit::new_normalize(Vector3::new(1.0, -2.0, 0.7)), radians(25.0));
-    Payload::solid_box(
+    MassProperties::solid_box(
         1.3,
         Vector3::new(0.006, -0.004, 0.078),
         Vector3::new(0.09, 0.07, 0.12),

@@ -28,7 +28,7 @@ use crate::error::Result;
 use crate::event::{ContactSpec, EventSpec, ForceProfile};
 use crate::load::LoadSpec;
 use crate::motion::Motion;
-use crate::payload::Payload;
+use crate::payload::MassProperties;
 use crate::tool::{Site, Tool};
 
 /// Cone half-angle (degrees) of the contacts of these logs.
@@ -163,7 +163,7 @@ pub(super) fn moving_wrist() -> Result<Scenario> {
         "moving-wrist",
         "Nine 0.5 s presses on a 1.2 kg box gripper at rest; between them the wrist translates 0.14 m in 0.7 s (inertial force up to 2 N), no acceleration columns.",
     );
-    s.payload = Payload::new(1.2, Vector3::new(0.002, -0.001, 0.07));
+    s.payload = MassProperties::new(1.2, Vector3::new(0.002, -0.001, 0.07));
     // Peak inertial force m |D| 5.7735 / T² = 2 N.
     let (move_secs, peak_n) = (0.7, 2.0);
     let distance_m = peak_n / s.payload.mass_kg * move_secs * move_secs * 3f64.sqrt() / 10.0;
