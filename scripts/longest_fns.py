@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The longest Rust functions of a tree, by lines from `fn` to its closing brace.
 
-Usage: scripts/longest_fns.py [--most N] [--tests] [DIR ...]   (default: crates, 25 rows)
+Usage: scripts/longest_fns.py [--most N] [--tests] [DIR or FILE ...]   (default: crates, 25 rows)
 
 A reading aid, not a parser: it finds lines whose code starts a function
 (`fn name`, after `pub`, `async`, `const`, `unsafe`, `extern` ...), then
@@ -124,6 +124,9 @@ def main(argv):
             dirs.append(a)
     rows = []
     for top in dirs or ["crates"]:
+        if os.path.isfile(top):
+            rows += [(n, top, line, fn) for n, line, fn in functions(top)]
+            continue
         for root, subdirs, files in os.walk(top):
             subdirs[:] = [d for d in subdirs if d != "target" and (tests or d not in ("tests", "benches", "examples"))]
             for name in files:

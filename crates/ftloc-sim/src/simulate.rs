@@ -26,6 +26,7 @@ use ftloc_core::{ImuReading, Sample, Wrench};
 use crate::dmath::{atan2, degrees, wxyz};
 use crate::error::Result;
 use crate::event::{MAX_CONTACTS, Wander};
+use crate::load::LoadSpec;
 use crate::motion::Motion;
 use crate::payload::{MassProperties, PayloadJson, rows};
 use crate::rng::Rng;
@@ -125,193 +126,187 @@ struct ScheduledEvent {
     ripple_phase: f64,
 }
 
-/// The sample stream of a scenario (an iterator of [`SimStep`]).
-pub struct Simulator {
-    scenario: Scenario,
-    n_total: usize,
-    next_index: usize,
-    events: Vec<ScheduledEvent>,
-    cursor: usize,
-    /// Index in the truth's events of each scheduled contact event.
-    contact_truth: Vec<usize>,
-    /// Index in the truth's events of each load.
-    load_truth: Vec<usize>,
-    /// Each move of the wrist reported in the truth: its interval and
-    /// index in the truth's events.
-    moves: Vec<([f64; 2], usize)>,
-    move_cursor: usize,
-    instance: SensorInstance,
-    noise_rng: Rng,
-    drop_rng: Rng,
-    imu_rng: Rng,
-    spikes: Vec<(usize, Vector6<f64>)>,
-    spike_cursor: usize,
-    lp_a: f64,
-    lp_measured: Option<Vector6<f64>>,
-    lp_ideal: Option<Vector6<f64>>,
-    truth: Truth,
+/// The events of `s` one after the other from its lead-in (its list once,
+/// or repeated to fill `duration_secs`), each with its wanders and ripple
+/// phase drawn from the stream `event-K`.
+fn schedule_events(s: &Scenario, seed: u64) -> Vec<ScheduledEvent> {
+    let mut events = Vec::new();
+    let mut t = s.lead_in_secs;
+    let mut k = 0usize;
+    if !s.events.is_empty() {
+        loop {
+            let spec_index = k % s.events.len();
+            let spec = &s.events[spec_index];
+            let d = spec.profile.duration_secs();
+            let fits = match s.duration_secs {
+                Some(total) => t + d + s.tail_secs <= total,
+                None => k < s.events.len(),
+            };
+            if !fits {
+                break;
+            }
+            let mut rng = Rng::stream(seed, &format!("event-{k}"));
+            let wanders = spec.contacts.iter().map(|c| Wander::draw(c, &mut rng)).collect();
+            events.push(ScheduledEvent {
+                t_start: t,
+                t_end: t + d,
+                spec: spec_index,
+                wanders,
+                ripple_phase: rng.uniform_range(0.0, std::f64::consts::TAU),
+            });
+            t += d + spec.gap_after_secs.unwrap_or(s.gap_secs);
+            k += 1;
+        }
+    }
+    events
 }
 
-impl Simulator {
-    /// Validates `scenario` and prepares its stream for `seed`.
-    ///
-    /// # Errors
-    /// When the scenario is invalid.
-    pub fn new(scenario: &Scenario, seed: u64) -> Result<Self> {
-        scenario.validate()?;
-        let s = scenario.clone();
-        let rate = s.sensor.rate_hz;
+/// The log's length: the scenario's, or to the last event's end and the tail.
+fn log_duration_secs(s: &Scenario, events: &[ScheduledEvent]) -> f64 {
+    match (s.duration_secs, events.last()) {
+        (Some(d), _) => d,
+        (None, Some(last)) => last.t_end + s.tail_secs,
+        (None, None) => s.lead_in_secs + s.tail_secs,
+    }
+}
 
-        // Schedule the events.
-        let mut events = Vec::new();
-        let mut t = s.lead_in_secs;
-        let mut k = 0usize;
-        if !s.events.is_empty() {
-            loop {
-                let spec_index = k % s.events.len();
-                let spec = &s.events[spec_index];
-                let d = spec.profile.duration_secs();
-                let fits = match s.duration_secs {
-                    Some(total) => t + d + s.tail_secs <= total,
-                    None => k < s.events.len(),
-                };
-                if !fits {
-                    break;
-                }
-                let mut rng = Rng::stream(seed, &format!("event-{k}"));
-                let wanders = spec.contacts.iter().map(|c| Wander::draw(c, &mut rng)).collect();
-                events.push(ScheduledEvent {
-                    t_start: t,
-                    t_end: t + d,
-                    spec: spec_index,
-                    wanders,
-                    ripple_phase: rng.uniform_range(0.0, std::f64::consts::TAU),
-                });
-                t += d + spec.gap_after_secs.unwrap_or(s.gap_secs);
-                k += 1;
-            }
-        }
-        let duration_secs = match (s.duration_secs, events.last()) {
-            (Some(d), _) => d,
-            (None, Some(last)) => last.t_end + s.tail_secs,
-            (None, None) => s.lead_in_secs + s.tail_secs,
-        };
-        let n_total = ((duration_secs * rate).floor() as usize).saturating_add(1);
-
-        let instance = SensorInstance::draw(&s.sensor, &mut Rng::stream(seed, "sensor-instance"));
-        let (force_std, torque_std) = s.sensor.effective_noise_std();
-
-        // Spikes: a Poisson process over the log, plus those at fixed times.
-        let mut spikes = Vec::new();
-        if s.faults.spike_rate_hz > 0.0 {
-            let mut rng = Rng::stream(seed, "spikes");
-            let mut ts = rng.exponential(1.0 / s.faults.spike_rate_hz);
-            let std6 = Vector6::new(
-                s.sensor.force_noise_std_n.x,
-                s.sensor.force_noise_std_n.y,
-                s.sensor.force_noise_std_n.z,
-                s.sensor.torque_noise_std_nm.x,
-                s.sensor.torque_noise_std_nm.y,
-                s.sensor.torque_noise_std_nm.z,
-            );
-            while ts < duration_secs {
-                let index = (ts * rate).floor() as usize;
-                let mut w = Vector6::zeros();
-                match s.faults.spike_shape {
-                    SpikeShape::EveryAxis => {
-                        for a in 0..6 {
-                            let sign = if rng.chance(0.5) { 1.0 } else { -1.0 };
-                            w[a] = sign * s.faults.spike_sigmas * std6[a] * rng.uniform_range(0.5, 1.5);
-                        }
-                    }
-                    SpikeShape::OneAxis { force_n, torque_nm } => {
-                        let a = ((rng.uniform() * 6.0) as usize).min(5);
+/// The spikes (sample index, wrench added): a Poisson process over the log
+/// (stream `spikes`), plus those at fixed times.
+fn draw_spikes(s: &Scenario, seed: u64, duration_secs: f64, n_total: usize) -> Vec<(usize, Vector6<f64>)> {
+    let rate = s.sensor.rate_hz;
+    let mut spikes = Vec::new();
+    if s.faults.spike_rate_hz > 0.0 {
+        let mut rng = Rng::stream(seed, "spikes");
+        let mut ts = rng.exponential(1.0 / s.faults.spike_rate_hz);
+        let std6 = Vector6::new(
+            s.sensor.force_noise_std_n.x,
+            s.sensor.force_noise_std_n.y,
+            s.sensor.force_noise_std_n.z,
+            s.sensor.torque_noise_std_nm.x,
+            s.sensor.torque_noise_std_nm.y,
+            s.sensor.torque_noise_std_nm.z,
+        );
+        while ts < duration_secs {
+            let index = (ts * rate).floor() as usize;
+            let mut w = Vector6::zeros();
+            match s.faults.spike_shape {
+                SpikeShape::EveryAxis => {
+                    for a in 0..6 {
                         let sign = if rng.chance(0.5) { 1.0 } else { -1.0 };
-                        let [low, high] = if a < 3 { force_n } else { torque_nm };
-                        w[a] = sign * rng.uniform_range(low, high);
+                        w[a] = sign * s.faults.spike_sigmas * std6[a] * rng.uniform_range(0.5, 1.5);
                     }
                 }
-                if index < n_total && spikes.last().is_none_or(|(i, _)| *i < index) {
-                    spikes.push((index, w));
+                SpikeShape::OneAxis { force_n, torque_nm } => {
+                    let a = ((rng.uniform() * 6.0) as usize).min(5);
+                    let sign = if rng.chance(0.5) { 1.0 } else { -1.0 };
+                    let [low, high] = if a < 3 { force_n } else { torque_nm };
+                    w[a] = sign * rng.uniform_range(low, high);
                 }
-                ts += rng.exponential(1.0 / s.faults.spike_rate_hz);
             }
+            if index < n_total && spikes.last().is_none_or(|(i, _)| *i < index) {
+                spikes.push((index, w));
+            }
+            ts += rng.exponential(1.0 / s.faults.spike_rate_hz);
         }
-        for extra in &s.faults.extra_spikes {
-            let index = (extra.t_secs * rate).round() as usize;
-            if index >= n_total {
-                continue;
-            }
-            let w = Vector6::from_column_slice(&extra.wrench);
-            match spikes.binary_search_by_key(&index, |(i, _)| *i) {
-                Ok(k) => spikes[k].1 += w,
-                Err(k) => spikes.insert(k, (index, w)),
-            }
+    }
+    for extra in &s.faults.extra_spikes {
+        let index = (extra.t_secs * rate).round() as usize;
+        if index >= n_total {
+            continue;
         }
+        let w = Vector6::from_column_slice(&extra.wrench);
+        match spikes.binary_search_by_key(&index, |(i, _)| *i) {
+            Ok(k) => spikes[k].1 += w,
+            Err(k) => spikes.insert(k, (index, w)),
+        }
+    }
 
-        let contact_truths = events.iter().map(|e| {
-            let spec = &s.events[e.spec];
-            let peak = spec.profile.peak_force_n();
-            let contacts: Vec<ContactTruth> = spec
-                .contacts
-                .iter()
-                .map(|c| ContactTruth {
-                    label: c.label.clone(),
-                    point_in_sensor: arr(&(c.point_in_sensor + c.migration_m.unwrap_or_default())),
-                    point_at_zero_force: arr(&c.point_in_sensor),
-                    push_direction: arr(&c.push_direction),
-                    share: c.share,
-                    cone_half_angle_deg: c.cone_half_angle_deg,
-                    migrates: c.migration_m.is_some(),
-                })
-                .collect();
-            EventTruth {
-                index: 0,
-                kind: spec.profile.kind().into(),
-                t_start: e.t_start,
-                t_end: e.t_end,
-                point_in_sensor: contacts[0].point_in_sensor,
-                observable: spec
-                    .contacts
-                    .iter()
-                    .any(|c| c.cone_half_angle_deg > 0.0 && c.wander_hz > 0.0),
-                single_contact: spec.contacts.len() == 1,
-                peak_force_n: peak,
-                max_force_n: 0.0,
-                max_cone_angle_deg: 0.0,
-                contacts,
-                open_at_start: e.t_start < 0.0,
-                hold_interval: spec
-                    .profile
-                    .hold_interval_secs()
-                    .map(|[a, b]| [e.t_start + a, e.t_start + b]),
-                load_until_secs: None,
-            }
-        });
-        let load_truths = s.loads.iter().map(|l| EventTruth {
-            index: 0,
-            kind: "cable".into(),
-            t_start: l.t_start_secs,
-            t_end: l.t_caught_secs(),
+    spikes
+}
+
+/// The truth of a scheduled contact event (its index is set later).
+fn contact_event_truth(s: &Scenario, e: &ScheduledEvent) -> EventTruth {
+    let spec = &s.events[e.spec];
+    let peak = spec.profile.peak_force_n();
+    let contacts: Vec<ContactTruth> = spec
+        .contacts
+        .iter()
+        .map(|c| ContactTruth {
+            label: c.label.clone(),
+            point_in_sensor: arr(&(c.point_in_sensor + c.migration_m.unwrap_or_default())),
+            point_at_zero_force: arr(&c.point_in_sensor),
+            push_direction: arr(&c.push_direction),
+            share: c.share,
+            cone_half_angle_deg: c.cone_half_angle_deg,
+            migrates: c.migration_m.is_some(),
+        })
+        .collect();
+    EventTruth {
+        index: 0,
+        kind: spec.profile.kind().into(),
+        t_start: e.t_start,
+        t_end: e.t_end,
+        point_in_sensor: contacts[0].point_in_sensor,
+        observable: spec
+            .contacts
+            .iter()
+            .any(|c| c.cone_half_angle_deg > 0.0 && c.wander_hz > 0.0),
+        single_contact: spec.contacts.len() == 1,
+        peak_force_n: peak,
+        max_force_n: 0.0,
+        max_cone_angle_deg: 0.0,
+        contacts,
+        open_at_start: e.t_start < 0.0,
+        hold_interval: spec
+            .profile
+            .hold_interval_secs()
+            .map(|[a, b]| [e.t_start + a, e.t_start + b]),
+        load_until_secs: None,
+    }
+}
+
+/// The truth of a load (a cable catch) that lasts to the log's end.
+fn load_event_truth(l: &LoadSpec, duration_secs: f64) -> EventTruth {
+    EventTruth {
+        index: 0,
+        kind: "cable".into(),
+        t_start: l.t_start_secs,
+        t_end: l.t_caught_secs(),
+        point_in_sensor: arr(&l.point_in_sensor),
+        observable: false,
+        single_contact: true,
+        peak_force_n: l.force_n,
+        max_force_n: 0.0,
+        max_cone_angle_deg: 0.0,
+        contacts: vec![ContactTruth {
+            label: l.label.clone(),
             point_in_sensor: arr(&l.point_in_sensor),
-            observable: false,
-            single_contact: true,
-            peak_force_n: l.force_n,
-            max_force_n: 0.0,
-            max_cone_angle_deg: 0.0,
-            contacts: vec![ContactTruth {
-                label: l.label.clone(),
-                point_in_sensor: arr(&l.point_in_sensor),
-                point_at_zero_force: arr(&l.point_in_sensor),
-                push_direction: arr(&l.direction),
-                share: 1.0,
-                cone_half_angle_deg: 0.0,
-                migrates: false,
-            }],
-            open_at_start: false,
-            hold_interval: None,
-            load_until_secs: Some(duration_secs),
-        });
+            point_at_zero_force: arr(&l.point_in_sensor),
+            push_direction: arr(&l.direction),
+            share: 1.0,
+            cone_half_angle_deg: 0.0,
+            migrates: false,
+        }],
+        open_at_start: false,
+        hold_interval: None,
+        load_until_secs: Some(duration_secs),
+    }
+}
+
+/// The truth's events in one time line, and where each contact, load and
+/// move landed in it.
+struct TimeLine {
+    event_truths: Vec<EventTruth>,
+    contact_truth: Vec<usize>,
+    load_truth: Vec<usize>,
+    moves: Vec<([f64; 2], usize)>,
+}
+
+impl TimeLine {
+    /// The contacts, loads and reported moves of `s`, sorted by onset.
+    fn new(s: &Scenario, events: &[ScheduledEvent], duration_secs: f64) -> Self {
+        let contact_truths = events.iter().map(|e| contact_event_truth(s, e));
+        let load_truths = s.loads.iter().map(|l| load_event_truth(l, duration_secs));
         // The moves of a shuttling wrist or of a trajectory (a tool with
         // mass): their inertial wrench is in the reading.
         let reported_moves = s.payload.mass_kg > 0.0
@@ -372,56 +367,123 @@ impl Simulator {
             })
             .collect();
 
-        let columns = s.output.columns().into_iter().map(String::from).collect();
-        let truth = Truth {
-            format: TRUTH_FORMAT.into(),
-            scenario: s.name.clone(),
-            description: s.description.clone(),
-            seed,
-            rate_hz: rate,
-            duration_secs,
-            samples_generated: n_total,
-            samples_written: 0,
-            columns,
-            force_unit: "N".into(),
-            torque_unit: match s.output.torque_unit {
-                OutputTorqueUnit::Nm => "Nm".into(),
-                OutputTorqueUnit::Nmm => "Nmm".into(),
-            },
-            orientation_columns: s.output.orientation_columns,
-            noise_std: NoiseTruth {
-                force_n: arr(&force_std),
-                torque_nm: arr(&torque_std),
-            },
-            payload: PayloadJson {
-                mass_kg: s.payload.mass_kg,
-                com_m: arr(&s.payload.com_m),
-                force_bias_n: arr(&instance.bias_force_n),
-                torque_bias_nm: arr(&instance.bias_torque_nm),
-                gravity_world: arr(&s.payload.gravity_world),
-                inertia_kgm2: Some(rows(&s.payload.inertia_kgm2)),
-            },
-            imu: s.output.imu_columns.then_some(s.imu),
-            sensor_instance: instance.clone(),
-            still_intervals: s.motion.still_intervals(duration_secs),
-            max_inertial_force_n: 0.0,
-            events: event_truths,
-            faults: FaultTruth {
-                spikes: spikes
-                    .iter()
-                    .map(|(i, w)| SpikeTruth {
-                        index: *i,
-                        t: *i as f64 / rate,
-                        wrench: [w[0], w[1], w[2], w[3], w[4], w[5]],
-                        dropped: false,
-                    })
-                    .collect(),
-                dropped_samples: 0,
-                saturated_samples: 0,
-            },
-            settings: s.clone(),
-        };
+        Self {
+            event_truths,
+            contact_truth,
+            load_truth,
+            moves,
+        }
+    }
+}
 
+/// The truth file of the stream (its events in `event_truths`).
+fn truth_of(
+    s: &Scenario,
+    seed: u64,
+    duration_secs: f64,
+    n_total: usize,
+    instance: &SensorInstance,
+    spikes: &[(usize, Vector6<f64>)],
+    event_truths: Vec<EventTruth>,
+) -> Truth {
+    let rate = s.sensor.rate_hz;
+    let (force_std, torque_std) = s.sensor.effective_noise_std();
+    let columns = s.output.columns().into_iter().map(String::from).collect();
+    Truth {
+        format: TRUTH_FORMAT.into(),
+        scenario: s.name.clone(),
+        description: s.description.clone(),
+        seed,
+        rate_hz: rate,
+        duration_secs,
+        samples_generated: n_total,
+        samples_written: 0,
+        columns,
+        force_unit: "N".into(),
+        torque_unit: match s.output.torque_unit {
+            OutputTorqueUnit::Nm => "Nm".into(),
+            OutputTorqueUnit::Nmm => "Nmm".into(),
+        },
+        orientation_columns: s.output.orientation_columns,
+        noise_std: NoiseTruth {
+            force_n: arr(&force_std),
+            torque_nm: arr(&torque_std),
+        },
+        payload: PayloadJson {
+            mass_kg: s.payload.mass_kg,
+            com_m: arr(&s.payload.com_m),
+            force_bias_n: arr(&instance.bias_force_n),
+            torque_bias_nm: arr(&instance.bias_torque_nm),
+            gravity_world: arr(&s.payload.gravity_world),
+            inertia_kgm2: Some(rows(&s.payload.inertia_kgm2)),
+        },
+        imu: s.output.imu_columns.then_some(s.imu),
+        sensor_instance: instance.clone(),
+        still_intervals: s.motion.still_intervals(duration_secs),
+        max_inertial_force_n: 0.0,
+        events: event_truths,
+        faults: FaultTruth {
+            spikes: spikes
+                .iter()
+                .map(|(i, w)| SpikeTruth {
+                    index: *i,
+                    t: *i as f64 / rate,
+                    wrench: [w[0], w[1], w[2], w[3], w[4], w[5]],
+                    dropped: false,
+                })
+                .collect(),
+            dropped_samples: 0,
+            saturated_samples: 0,
+        },
+        settings: s.clone(),
+    }
+}
+
+/// The sample stream of a scenario (an iterator of [`SimStep`]).
+pub struct Simulator {
+    scenario: Scenario,
+    n_total: usize,
+    next_index: usize,
+    events: Vec<ScheduledEvent>,
+    cursor: usize,
+    /// Index in the truth's events of each scheduled contact event.
+    contact_truth: Vec<usize>,
+    /// Index in the truth's events of each load.
+    load_truth: Vec<usize>,
+    /// Each move of the wrist reported in the truth: its interval and
+    /// index in the truth's events.
+    moves: Vec<([f64; 2], usize)>,
+    move_cursor: usize,
+    instance: SensorInstance,
+    noise_rng: Rng,
+    drop_rng: Rng,
+    imu_rng: Rng,
+    spikes: Vec<(usize, Vector6<f64>)>,
+    spike_cursor: usize,
+    lp_a: f64,
+    lp_measured: Option<Vector6<f64>>,
+    lp_ideal: Option<Vector6<f64>>,
+    truth: Truth,
+}
+
+impl Simulator {
+    /// Validates `scenario` and prepares its stream for `seed`: the events
+    /// scheduled, the sensor instance and the spikes drawn (each from its
+    /// own seeded stream), the truth written out.
+    ///
+    /// # Errors
+    /// When the scenario is invalid.
+    pub fn new(scenario: &Scenario, seed: u64) -> Result<Self> {
+        scenario.validate()?;
+        let s = scenario.clone();
+        let rate = s.sensor.rate_hz;
+        let events = schedule_events(&s, seed);
+        let duration_secs = log_duration_secs(&s, &events);
+        let n_total = ((duration_secs * rate).floor() as usize).saturating_add(1);
+        let instance = SensorInstance::draw(&s.sensor, &mut Rng::stream(seed, "sensor-instance"));
+        let spikes = draw_spikes(&s, seed, duration_secs, n_total);
+        let line = TimeLine::new(&s, &events, duration_secs);
+        let truth = truth_of(&s, seed, duration_secs, n_total, &instance, &spikes, line.event_truths);
         Ok(Self {
             lp_a: s.sensor.low_pass_coefficient(),
             scenario: s,
@@ -429,9 +491,9 @@ impl Simulator {
             next_index: 0,
             events,
             cursor: 0,
-            contact_truth,
-            load_truth,
-            moves,
+            contact_truth: line.contact_truth,
+            load_truth: line.load_truth,
+            moves: line.moves,
             move_cursor: 0,
             instance,
             noise_rng: Rng::stream(seed, "noise"),

@@ -281,30 +281,13 @@ impl Tool {
     /// [`SimError::InvalidSetting`] when the site does not belong to this kind
     /// of tool or lies off its surface.
     pub fn contact_geometry(&self, site: &Site) -> Result<ContactGeometry> {
-        let bad = || SimError::InvalidSetting {
-            field: "site",
-            value: format!("{site:?} on {self:?}"),
-            reason: "the site does not exist on this tool (probe: tip/shaft, box: face/edge, two fingers: finger_face, cylinder: side/cap)",
-        };
-        let unit_range = |x: f64| (-1.0..=1.0).contains(&x);
         let geometry = match (self, *site) {
             (
                 Tool::Probe {
                     length_m, tip_radius_m, ..
                 },
                 Site::Tip { polar_deg, azimuth_deg },
-            ) => {
-                if !(0.0..=120.0).contains(&polar_deg) {
-                    return Err(bad());
-                }
-                let (th, ph) = (radians(polar_deg), radians(azimuth_deg));
-                let d = Vector3::new(sin(th) * cos(ph), sin(th) * sin(ph), cos(th));
-                let centre = Vector3::new(0.0, 0.0, length_m - tip_radius_m);
-                ContactGeometry {
-                    point_in_sensor: centre + d * *tip_radius_m,
-                    outward_normal: d,
-                }
-            }
+            ) => probe_tip(*length_m, *tip_radius_m, polar_deg, azimuth_deg),
             (
                 Tool::Probe {
                     length_m,
@@ -312,40 +295,14 @@ impl Tool {
                     shaft_radius_m,
                 },
                 Site::Shaft { z_m, azimuth_deg },
-            ) => {
-                if !(z_m > 0.0 && z_m < length_m - 2.0 * tip_radius_m) {
-                    return Err(bad());
-                }
-                let ph = radians(azimuth_deg);
-                let d = Vector3::new(cos(ph), sin(ph), 0.0);
-                ContactGeometry {
-                    point_in_sensor: d * *shaft_radius_m + Vector3::new(0.0, 0.0, z_m),
-                    outward_normal: d,
-                }
-            }
+            ) => probe_shaft(*length_m, *tip_radius_m, *shaft_radius_m, z_m, azimuth_deg),
             (
                 Tool::BoxGripper {
                     half_extents_m,
                     centre_z_m,
                 },
                 Site::Face { axis, positive, u, v },
-            ) => {
-                if axis > 2 || !unit_range(u) || !unit_range(v) {
-                    return Err(bad());
-                }
-                let (a1, a2) = other_axes(axis);
-                let mut p = Vector3::zeros();
-                let sign = if positive { 1.0 } else { -1.0 };
-                p[axis] = sign * half_extents_m[axis];
-                p[a1] = u * half_extents_m[a1];
-                p[a2] = v * half_extents_m[a2];
-                let mut n = Vector3::zeros();
-                n[axis] = sign;
-                ContactGeometry {
-                    point_in_sensor: p + Vector3::new(0.0, 0.0, *centre_z_m),
-                    outward_normal: n,
-                }
-            }
+            ) => box_face(half_extents_m, *centre_z_m, axis, positive, [u, v]),
             (
                 Tool::BoxGripper {
                     half_extents_m,
@@ -357,25 +314,13 @@ impl Tool {
                     second_positive,
                     along,
                 },
-            ) => {
-                if axis > 2 || !unit_range(along) {
-                    return Err(bad());
-                }
-                let (a1, a2) = other_axes(axis);
-                let s1 = if first_positive { 1.0 } else { -1.0 };
-                let s2 = if second_positive { 1.0 } else { -1.0 };
-                let mut p = Vector3::zeros();
-                p[axis] = along * half_extents_m[axis];
-                p[a1] = s1 * half_extents_m[a1];
-                p[a2] = s2 * half_extents_m[a2];
-                let mut n = Vector3::zeros();
-                n[a1] = s1;
-                n[a2] = s2;
-                ContactGeometry {
-                    point_in_sensor: p + Vector3::new(0.0, 0.0, *centre_z_m),
-                    outward_normal: n.normalize(),
-                }
-            }
+            ) => box_edge(
+                half_extents_m,
+                *centre_z_m,
+                axis,
+                [first_positive, second_positive],
+                along,
+            ),
             (
                 Tool::TwoFingers {
                     finger_half_extents_m,
@@ -390,13 +335,14 @@ impl Tool {
                     v,
                 },
             ) => {
+                // A face of one finger: the box's, shifted to its side.
                 let finger = Tool::BoxGripper {
                     half_extents_m: *finger_half_extents_m,
                     centre_z_m: *centre_z_m,
                 };
                 let mut g = finger.contact_geometry(&Site::Face { axis, positive, u, v })?;
                 g.point_in_sensor.x += if right { spacing_m / 2.0 } else { -spacing_m / 2.0 };
-                g
+                Some(g)
             }
             (
                 Tool::Cylinder {
@@ -405,17 +351,7 @@ impl Tool {
                     base_z_m,
                 },
                 Site::Side { z_frac, azimuth_deg },
-            ) => {
-                if !(0.0..=1.0).contains(&z_frac) {
-                    return Err(bad());
-                }
-                let ph = radians(azimuth_deg);
-                let d = Vector3::new(cos(ph), sin(ph), 0.0);
-                ContactGeometry {
-                    point_in_sensor: d * *radius_m + Vector3::new(0.0, 0.0, base_z_m + z_frac * length_m),
-                    outward_normal: d,
-                }
-            }
+            ) => cylinder_side(*radius_m, *length_m, *base_z_m, z_frac, azimuth_deg),
             (
                 Tool::Cylinder {
                     radius_m,
@@ -423,21 +359,143 @@ impl Tool {
                     base_z_m,
                 },
                 Site::Cap { r_frac, azimuth_deg },
-            ) => {
-                if !(0.0..1.0).contains(&r_frac) {
-                    return Err(bad());
-                }
-                let ph = radians(azimuth_deg);
-                let p = Vector3::new(cos(ph), sin(ph), 0.0) * (r_frac * radius_m);
-                ContactGeometry {
-                    point_in_sensor: p + Vector3::new(0.0, 0.0, base_z_m + length_m),
-                    outward_normal: Vector3::z(),
-                }
-            }
-            _ => return Err(bad()),
+            ) => cylinder_cap(*radius_m, *length_m, *base_z_m, r_frac, azimuth_deg),
+            _ => None,
         };
-        Ok(geometry)
+        geometry.ok_or_else(|| SimError::InvalidSetting {
+            field: "site",
+            value: format!("{site:?} on {self:?}"),
+            reason: "the site does not exist on this tool (probe: tip/shaft, box: face/edge, two fingers: finger_face, cylinder: side/cap)",
+        })
     }
+}
+
+/// Whether `x` is in [-1, 1] (a face or edge coordinate).
+fn unit_range(x: f64) -> bool {
+    (-1.0..=1.0).contains(&x)
+}
+
+/// A point of the probe's ball tip, `polar_deg` (0 to 120) from its axis;
+/// `None` beyond.
+fn probe_tip(length_m: f64, tip_radius_m: f64, polar_deg: f64, azimuth_deg: f64) -> Option<ContactGeometry> {
+    if !(0.0..=120.0).contains(&polar_deg) {
+        return None;
+    }
+    let (th, ph) = (radians(polar_deg), radians(azimuth_deg));
+    let d = Vector3::new(sin(th) * cos(ph), sin(th) * sin(ph), cos(th));
+    let centre = Vector3::new(0.0, 0.0, length_m - tip_radius_m);
+    Some(ContactGeometry {
+        point_in_sensor: centre + d * tip_radius_m,
+        outward_normal: d,
+    })
+}
+
+/// A point of the probe's shaft at height `z_m` (below the tip); `None`
+/// off the shaft.
+fn probe_shaft(
+    length_m: f64,
+    tip_radius_m: f64,
+    shaft_radius_m: f64,
+    z_m: f64,
+    azimuth_deg: f64,
+) -> Option<ContactGeometry> {
+    if !(z_m > 0.0 && z_m < length_m - 2.0 * tip_radius_m) {
+        return None;
+    }
+    let ph = radians(azimuth_deg);
+    let d = Vector3::new(cos(ph), sin(ph), 0.0);
+    Some(ContactGeometry {
+        point_in_sensor: d * shaft_radius_m + Vector3::new(0.0, 0.0, z_m),
+        outward_normal: d,
+    })
+}
+
+/// A point of the box's face normal to `axis` (on its `positive` side), at
+/// `uv` (each in [-1, 1]) along the other two axes.
+fn box_face(
+    half_extents_m: &Vector3<f64>,
+    centre_z_m: f64,
+    axis: usize,
+    positive: bool,
+    [u, v]: [f64; 2],
+) -> Option<ContactGeometry> {
+    if axis > 2 || !unit_range(u) || !unit_range(v) {
+        return None;
+    }
+    let (a1, a2) = other_axes(axis);
+    let mut p = Vector3::zeros();
+    let sign = if positive { 1.0 } else { -1.0 };
+    p[axis] = sign * half_extents_m[axis];
+    p[a1] = u * half_extents_m[a1];
+    p[a2] = v * half_extents_m[a2];
+    let mut n = Vector3::zeros();
+    n[axis] = sign;
+    Some(ContactGeometry {
+        point_in_sensor: p + Vector3::new(0.0, 0.0, centre_z_m),
+        outward_normal: n,
+    })
+}
+
+/// A point of the box's edge along `axis` (on the sides `positive` of the
+/// other two axes), `along` (in [-1, 1]) of its half-length; the normal
+/// halfway between the two faces.
+fn box_edge(
+    half_extents_m: &Vector3<f64>,
+    centre_z_m: f64,
+    axis: usize,
+    [first_positive, second_positive]: [bool; 2],
+    along: f64,
+) -> Option<ContactGeometry> {
+    if axis > 2 || !unit_range(along) {
+        return None;
+    }
+    let (a1, a2) = other_axes(axis);
+    let s1 = if first_positive { 1.0 } else { -1.0 };
+    let s2 = if second_positive { 1.0 } else { -1.0 };
+    let mut p = Vector3::zeros();
+    p[axis] = along * half_extents_m[axis];
+    p[a1] = s1 * half_extents_m[a1];
+    p[a2] = s2 * half_extents_m[a2];
+    let mut n = Vector3::zeros();
+    n[a1] = s1;
+    n[a2] = s2;
+    Some(ContactGeometry {
+        point_in_sensor: p + Vector3::new(0.0, 0.0, centre_z_m),
+        outward_normal: n.normalize(),
+    })
+}
+
+/// A point of the cylinder's side, `z_frac` (0 to 1) up from its base.
+fn cylinder_side(
+    radius_m: f64,
+    length_m: f64,
+    base_z_m: f64,
+    z_frac: f64,
+    azimuth_deg: f64,
+) -> Option<ContactGeometry> {
+    if !(0.0..=1.0).contains(&z_frac) {
+        return None;
+    }
+    let ph = radians(azimuth_deg);
+    let d = Vector3::new(cos(ph), sin(ph), 0.0);
+    Some(ContactGeometry {
+        point_in_sensor: d * radius_m + Vector3::new(0.0, 0.0, base_z_m + z_frac * length_m),
+        outward_normal: d,
+    })
+}
+
+/// A point of the cylinder's end cap, `r_frac` (0 to below 1) of its radius
+/// from the axis.
+fn cylinder_cap(radius_m: f64, length_m: f64, base_z_m: f64, r_frac: f64, azimuth_deg: f64) -> Option<ContactGeometry> {
+    if !(0.0..1.0).contains(&r_frac) {
+        return None;
+    }
+    let ph = radians(azimuth_deg);
+    let p = Vector3::new(cos(ph), sin(ph), 0.0) * (r_frac * radius_m);
+    Some(ContactGeometry {
+        point_in_sensor: p + Vector3::new(0.0, 0.0, base_z_m + length_m),
+        outward_normal: Vector3::z(),
+    })
 }
 
 fn other_axes(axis: usize) -> (usize, usize) {

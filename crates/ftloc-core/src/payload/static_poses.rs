@@ -424,7 +424,28 @@ fn solve_block(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<BlockFit> {
 /// negative (a sign convention problem); [`CoreError::NonFinite`] for
 /// non-finite input.
 pub fn calibrate(poses: &[StaticPose], gravity_world: Vector3<f64>) -> Result<PayloadFit> {
-    ensure_finite(&gravity_world, "gravity_world")?;
+    check_inputs(poses, &gravity_world)?;
+    let n = poses.len();
+    let gravity: Vec<Vector3<f64>> = poses
+        .iter()
+        .map(|p| p.world_from_sensor.inverse_transform_vector(&gravity_world))
+        .collect();
+    let spread = gravity_spread(&gravity, gravity_world.norm())?;
+    let (force, torque) = solve_force_and_torque(poses, &gravity)?;
+    let (mass_kg, com_m, std_mass, std_com_m) = mass_and_centre(&force, &torque)?;
+    Ok(payload_fit(
+        &force,
+        &torque,
+        gravity_world,
+        n,
+        spread,
+        (mass_kg, com_m, std_mass, std_com_m),
+    ))
+}
+
+/// Finite input, gravity not zero, at least 3 poses.
+fn check_inputs(poses: &[StaticPose], gravity_world: &Vector3<f64>) -> Result<()> {
+    ensure_finite(gravity_world, "gravity_world")?;
     let g_norm = gravity_world.norm();
     if g_norm.is_nan() || g_norm <= 0.0 {
         return Err(CoreError::InvalidConfig {
@@ -446,10 +467,13 @@ pub fn calibrate(poses: &[StaticPose], gravity_world: Vector3<f64>) -> Result<Pa
         p.wrench.check_finite()?;
         ensure_finite(&p.world_from_sensor.coords, "pose orientation")?;
     }
-    let gravity: Vec<Vector3<f64>> = poses
-        .iter()
-        .map(|p| p.world_from_sensor.inverse_transform_vector(&gravity_world))
-        .collect();
+    Ok(())
+}
+
+/// The RMS spreads of the gravity directions (sensor frame), largest
+/// first; an error when they do not span two dimensions.
+fn gravity_spread(gravity: &[Vector3<f64>], g_norm: f64) -> Result<Vector3<f64>> {
+    let n = gravity.len();
     // Spread of the gravity directions.
     let mean_dir: Vector3<f64> = gravity.iter().map(|g| g / g_norm).sum::<Vector3<f64>>() / n as f64;
     let scatter: Matrix3<f64> = gravity
@@ -482,12 +506,18 @@ pub fn calibrate(poses: &[StaticPose], gravity_world: Vector3<f64>) -> Result<Pa
             ),
         });
     }
+    Ok(spread)
+}
 
+/// The two linear least squares of the module docs: force = m g + bias
+/// (4 unknowns), torque = (m c) × g + bias (6 unknowns).
+fn solve_force_and_torque(poses: &[StaticPose], gravity: &[Vector3<f64>]) -> Result<(BlockFit, BlockFit)> {
+    let n = poses.len();
     let mut a_f = DMatrix::zeros(3 * n, 4);
     let mut b_f = DVector::zeros(3 * n);
     let mut a_t = DMatrix::zeros(3 * n, 6);
     let mut b_t = DVector::zeros(3 * n);
-    for (i, (p, g)) in poses.iter().zip(&gravity).enumerate() {
+    for (i, (p, g)) in poses.iter().zip(gravity).enumerate() {
         let gx = skew(g);
         for r in 0..3 {
             let row = 3 * i + r;
@@ -501,9 +531,13 @@ pub fn calibrate(poses: &[StaticPose], gravity_world: Vector3<f64>) -> Result<Pa
             b_t[row] = p.wrench.torque[r];
         }
     }
-    let force = solve_block(&a_f, &b_f)?;
-    let torque = solve_block(&a_t, &b_t)?;
+    Ok((solve_block(&a_f, &b_f)?, solve_block(&a_t, &b_t)?))
+}
 
+/// The mass, the centre of mass and their standard deviations from the
+/// fits (no centre of mass when the mass is not significant); an error
+/// for a significantly negative mass.
+fn mass_and_centre(force: &BlockFit, torque: &BlockFit) -> Result<(f64, Vector3<f64>, f64, Vector3<f64>)> {
     let mass = force.theta[0];
     let std_mass = force.covariance[(0, 0)].max(0.0).sqrt();
     let mc = Vector3::new(torque.theta[0], torque.theta[1], torque.theta[2]);
@@ -525,6 +559,18 @@ pub fn calibrate(poses: &[StaticPose], gravity_world: Vector3<f64>) -> Result<Pa
     } else {
         (mass.max(0.0), Vector3::zeros(), Vector3::repeat(f64::INFINITY))
     };
+    Ok((mass_kg, com_m, std_mass, std_com_m))
+}
+
+/// The payload and the fit's quality.
+fn payload_fit(
+    force: &BlockFit,
+    torque: &BlockFit,
+    gravity_world: Vector3<f64>,
+    n: usize,
+    spread: Vector3<f64>,
+    (mass_kg, com_m, std_mass, std_com_m): (f64, Vector3<f64>, f64, Vector3<f64>),
+) -> PayloadFit {
     let diag = |c: &DMatrix<f64>, from: usize| {
         Vector3::new(c[(from, from)], c[(from + 1, from + 1)], c[(from + 2, from + 2)]).map(|v| v.max(0.0).sqrt())
     };
@@ -539,7 +585,7 @@ pub fn calibrate(poses: &[StaticPose], gravity_world: Vector3<f64>) -> Result<Pa
     };
     let s_max = force.singular_max.max(torque.singular_max);
     let s_min = force.singular_min.min(torque.singular_min);
-    Ok(PayloadFit {
+    PayloadFit {
         payload,
         poses: n,
         condition_number: s_max / s_min,
@@ -550,7 +596,7 @@ pub fn calibrate(poses: &[StaticPose], gravity_world: Vector3<f64>) -> Result<Pa
         std_force_bias_n: diag(&force.covariance, 1),
         std_torque_bias_nm: diag(&torque.covariance, 3),
         gravity_spread: spread[1],
-    })
+    }
 }
 
 #[cfg(test)]

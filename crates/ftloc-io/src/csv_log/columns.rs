@@ -148,50 +148,194 @@ impl ColumnLayout {
     /// missing time column; `nanosecond_column` whether a `t|time|timestamp`
     /// column holds integer nanoseconds (`--time-unit ns`). Returns the layout
     /// and warnings (duplicates, several time sources).
+    ///
+    /// The steps: the time source, force and torque (all three required),
+    /// the optional groups (orientation, position, IMU; each all or
+    /// nothing), then the fields a row needs.
     pub(crate) fn resolve(
         header: &[String],
         has_rate: bool,
         nanosecond_column: bool,
         place: &Place,
     ) -> Result<(Self, Vec<String>), LogError> {
-        let lower: Vec<String> = header.iter().map(|h| normalise(h)).collect();
-        let mut warnings = Vec::new();
+        let mut finder = Finder::new(header, place);
         let mut missing: Vec<String> = Vec::new();
-        let mut accepted: Vec<&str> = Vec::new();
-
-        let mut find = |what: &str, aliases: &[String]| -> Option<usize> {
-            let hits: Vec<usize> = aliases
-                .iter()
-                .flat_map(|a| lower.iter().enumerate().filter(move |(_, h)| *h == a).map(|(i, _)| i))
-                .collect();
-            if hits.len() > 1 {
-                let list: Vec<String> = hits
-                    .iter()
-                    .map(|&i| format!("{} ({})", i + 1, header[i].trim()))
-                    .collect();
-                warnings.push(format!(
-                    "{place}: columns {} all name {what}; using column {}",
-                    list.join(", "),
-                    list[0]
-                ));
-            }
-            hits.first().copied()
+        let time = finder.time(has_rate, nanosecond_column, &mut missing);
+        let force = finder.axes(&FORCE_PATTERNS, "force", &mut missing);
+        let torque = finder.axes(&TORQUE_PATTERNS, "torque", &mut missing);
+        let hits = OptionalHits {
+            orientation: finder.group(&ORIENTATION_PATTERNS, &["w", "x", "y", "z"], "orientation"),
+            position: finder.group(&POSITION_PATTERNS, &AXES, "position"),
+            accel: finder.group(&ACCEL_PATTERNS, &AXES, "accelerometer"),
+            gyro: finder.group(&GYRO_PATTERNS, &AXES, "gyro"),
         };
-        let owned = |names: &[&str]| -> Vec<String> { names.iter().map(|s| (*s).to_owned()).collect() };
+        finder.warnings.extend(time.warning);
+        let (Some(source), Some(force), Some(torque)) = (time.source, force, torque) else {
+            return Err(missing_columns(
+                header,
+                place,
+                missing,
+                time.source.is_none(),
+                force,
+                torque,
+            ));
+        };
+        let optional = hits.resolve(header, place, &mut finder.warnings)?;
+        let layout = Self::new(header, source, force, torque, optional, time.fallback);
+        Ok((layout, finder.warnings))
+    }
 
-        let secs = find("time", &owned(&TIME_SECONDS_ALIASES));
-        let stamp_sec = find("stamp seconds", &owned(&STAMP_SEC_ALIASES));
-        let stamp_nanosec = find("stamp nanoseconds", &owned(&STAMP_NANOSEC_ALIASES));
-        let header_stamp = find("header stamp", &owned(&HEADER_STAMP_ALIASES));
-        let receive_time = find("receive time", &owned(&TIME_NANOSECONDS_ALIASES));
-        let pair = stamp_sec.zip(stamp_nanosec);
-        let mut time_fallback = None;
-        // In order of preference: a seconds column, a ROS 2 stamp pair, the
-        // ROS 1 header stamp (with %time to fall back on), %time.
+    /// The layout of these columns, with the fields a row needs.
+    fn new(
+        header: &[String],
+        time: TimeSource,
+        force: [usize; 3],
+        torque: [usize; 3],
+        optional: OptionalColumns,
+        time_fallback: Option<usize>,
+    ) -> Self {
+        let OptionalColumns {
+            orientation,
+            position,
+            imu,
+        } = optional;
+        let time_columns = time.columns();
+        let needed_fields = force
+            .iter()
+            .chain(&torque)
+            .chain(orientation.iter().flatten())
+            .chain(position.iter().flatten())
+            .chain(imu.iter().flat_map(|i| i.accel.iter().chain(&i.gyro)))
+            .chain(time_columns.iter())
+            .max()
+            .map_or(0, |m| m + 1);
+        Self {
+            time,
+            force,
+            torque,
+            orientation,
+            position,
+            imu,
+            time_fallback,
+            names: header.iter().map(|h| h.trim().to_owned()).collect(),
+            needed_fields,
+        }
+    }
+}
+
+/// The error of a header without the time, force or torque columns: what
+/// is missing, what the header has, which names are accepted.
+fn missing_columns(
+    header: &[String],
+    place: &Place,
+    mut missing: Vec<String>,
+    no_time: bool,
+    force: Option<[usize; 3]>,
+    torque: Option<[usize; 3]>,
+) -> LogError {
+    let mut accepted: Vec<&str> = Vec::new();
+    if no_time {
+        if missing.is_empty() {
+            missing.insert(0, "time".to_owned());
+        }
+        accepted.push(
+            "time: t|time|timestamp (s, or --time-unit) or sec,nanosec (ROS 2 stamp) or field.header.stamp / %time (ns), or pass --rate HZ",
+        );
+    }
+    if force.is_none() {
+        accepted.push("force: fx,fy,fz | force_x,force_y,force_z | field.wrench.force.x,.. | wrench.force.x,..");
+    }
+    if torque.is_none() {
+        accepted.push(
+            "torque: tx,ty,tz | mx,my,mz | torque_x,torque_y,torque_z | field.wrench.torque.x,.. | wrench.torque.x,..",
+        );
+    }
+    LogError::MissingColumns {
+        place: place.clone(),
+        missing: missing.join(", "),
+        found: found_list(header),
+        accepted: accepted.join("; ").into(),
+    }
+}
+
+/// Finds columns by their names, in one header, and collects the warnings
+/// about names given twice.
+struct Finder<'a> {
+    header: &'a [String],
+    /// The names, [`normalise`]d.
+    lower: Vec<String>,
+    place: &'a Place,
+    warnings: Vec<String>,
+}
+
+/// The time source a header gives.
+struct TimeChoice {
+    /// The one used; `None` without a time column and without `--rate`.
+    source: Option<TimeSource>,
+    /// With `field.header.stamp`: the `%time` column to fall back on.
+    fallback: Option<usize>,
+    /// When several columns give the time.
+    warning: Option<String>,
+}
+
+impl<'a> Finder<'a> {
+    fn new(header: &'a [String], place: &'a Place) -> Self {
+        Self {
+            header,
+            lower: header.iter().map(|h| normalise(h)).collect(),
+            place,
+            warnings: Vec::new(),
+        }
+    }
+
+    /// The first column named by one of `aliases` (in alias order); a
+    /// warning when several are.
+    fn find(&mut self, what: &str, aliases: &[String]) -> Option<usize> {
+        let hits: Vec<usize> = aliases
+            .iter()
+            .flat_map(|a| {
+                self.lower
+                    .iter()
+                    .enumerate()
+                    .filter(move |(_, h)| *h == a)
+                    .map(|(i, _)| i)
+            })
+            .collect();
+        if hits.len() > 1 {
+            let list: Vec<String> = hits
+                .iter()
+                .map(|&i| format!("{} ({})", i + 1, self.header[i].trim()))
+                .collect();
+            self.warnings.push(format!(
+                "{}: columns {} all name {what}; using column {}",
+                self.place,
+                list.join(", "),
+                list[0]
+            ));
+        }
+        hits.first().copied()
+    }
+
+    /// [`Self::find`] with `&str` aliases.
+    fn find_any(&mut self, what: &str, aliases: &[&str]) -> Option<usize> {
+        let owned: Vec<String> = aliases.iter().map(|s| (*s).to_owned()).collect();
+        self.find(what, &owned)
+    }
+
+    /// The time source. In order of preference: `t_ns`, a seconds column, a
+    /// ROS 2 stamp pair, the ROS 1 header stamp (with `%time` to fall back
+    /// on), `%time`; else `--rate`. Half a stamp pair goes to `missing`.
+    fn time(&mut self, has_rate: bool, nanosecond_column: bool, missing: &mut Vec<String>) -> TimeChoice {
+        let secs = self.find_any("time", &TIME_SECONDS_ALIASES);
+        let stamp_sec = self.find_any("stamp seconds", &STAMP_SEC_ALIASES);
+        let stamp_nanosec = self.find_any("stamp nanoseconds", &STAMP_NANOSEC_ALIASES);
+        let header_stamp = self.find_any("header stamp", &HEADER_STAMP_ALIASES);
+        let receive_time = self.find_any("receive time", &TIME_NANOSECONDS_ALIASES);
+        let header = self.header;
         let mut sources: Vec<(TimeSource, String)> = Vec::new();
         // `t_ns` (exact integer nanoseconds, as `ftloc convert` writes it
         // beside `t`) wins over the seconds column it duplicates.
-        let exact_nanos = find("time", &[TIME_EXACT_NANOSECONDS.to_owned()]);
+        let exact_nanos = self.find_any("time", &[TIME_EXACT_NANOSECONDS]);
         if let Some(i) = exact_nanos {
             sources.push((TimeSource::Nanoseconds(i), header[i].trim().to_owned()));
         }
@@ -203,129 +347,127 @@ impl ColumnLayout {
             };
             sources.push((source, header[i].trim().to_owned()));
         }
-        if let Some((s, n)) = pair {
+        if let Some((s, n)) = stamp_sec.zip(stamp_nanosec) {
             sources.push((
                 TimeSource::SecNanosec(s, n),
                 format!("{},{}", header[s].trim(), header[n].trim()),
             ));
         }
-        if let Some(i) = header_stamp {
-            sources.push((TimeSource::Nanoseconds(i), header[i].trim().to_owned()));
-        } else if let Some(i) = receive_time {
+        if let Some(i) = header_stamp.or(receive_time) {
             sources.push((TimeSource::Nanoseconds(i), header[i].trim().to_owned()));
         }
-        if header_stamp.is_some()
+        let fallback = if header_stamp.is_some()
             && matches!(sources.first(), Some((TimeSource::Nanoseconds(i), _)) if Some(*i) == header_stamp)
         {
-            time_fallback = receive_time;
-        }
-        let mut time_warning = None;
-        if sources.len() > 1 {
+            receive_time
+        } else {
+            None
+        };
+        let warning = (sources.len() > 1).then(|| {
             let names: Vec<&str> = sources.iter().map(|(_, n)| n.as_str()).collect();
-            time_warning = Some(format!(
-                "{place}: columns {} all give the time; using {}",
+            format!(
+                "{}: columns {} all give the time; using {}",
+                self.place,
                 names.join(" and "),
                 names[0]
-            ));
-        }
-        let time = match sources.first() {
+            )
+        });
+        let source = match sources.first() {
             Some((source, _)) => Some(*source),
             None if has_rate => Some(TimeSource::Rate),
             None => None,
         };
-        if time.is_none() && (stamp_sec.is_some() || stamp_nanosec.is_some()) {
+        if source.is_none() && (stamp_sec.is_some() || stamp_nanosec.is_some()) {
             missing.push(if stamp_sec.is_some() {
                 "time (nanosec, the other half of the sec,nanosec stamp)".to_owned()
             } else {
                 "time (sec, the other half of the sec,nanosec stamp)".to_owned()
             });
         }
+        TimeChoice {
+            source,
+            fallback,
+            warning,
+        }
+    }
 
-        let mut axes = |patterns: &[&str], quantity: &str| -> Option<[usize; 3]> {
-            let mut out = [0usize; 3];
-            let mut ok = true;
-            for (k, axis) in AXES.iter().enumerate() {
-                let aliases: Vec<String> = patterns.iter().map(|p| p.replace("{}", axis)).collect();
-                match find(&format!("{quantity} {axis}"), &aliases) {
-                    Some(i) => out[k] = i,
-                    None => {
-                        ok = false;
-                        missing.push(format!("{quantity} {axis}"));
-                    }
+    /// The x, y, z columns of a required quantity; each axis not found goes
+    /// to `missing`.
+    fn axes(&mut self, patterns: &[&str], quantity: &str, missing: &mut Vec<String>) -> Option<[usize; 3]> {
+        let mut out = [0usize; 3];
+        let mut ok = true;
+        for (k, axis) in AXES.iter().enumerate() {
+            let aliases: Vec<String> = patterns.iter().map(|p| p.replace("{}", axis)).collect();
+            match self.find(&format!("{quantity} {axis}"), &aliases) {
+                Some(i) => out[k] = i,
+                None => {
+                    ok = false;
+                    missing.push(format!("{quantity} {axis}"));
                 }
             }
-            ok.then_some(out)
-        };
-        let force = axes(&FORCE_PATTERNS, "force");
-        let torque = axes(&TORQUE_PATTERNS, "torque");
+        }
+        ok.then_some(out)
+    }
 
-        if time.is_none() {
-            if missing.is_empty() {
-                missing.insert(0, "time".to_owned());
-            }
-            accepted.push(
-                "time: t|time|timestamp (s, or --time-unit) or sec,nanosec (ROS 2 stamp) or field.header.stamp / %time (ns), or pass --rate HZ",
-            );
-        }
-        if force.is_none() {
-            accepted.push("force: fx,fy,fz | force_x,force_y,force_z | field.wrench.force.x,.. | wrench.force.x,..");
-        }
-        if torque.is_none() {
-            accepted.push(
-                "torque: tx,ty,tz | mx,my,mz | torque_x,torque_y,torque_z | field.wrench.torque.x,.. | wrench.torque.x,..",
-            );
-        }
-
-        let mut group = |patterns: &[&str], components: &[&str], quantity: &str| -> GroupHits {
-            components
-                .iter()
-                .map(|c| {
-                    let aliases: Vec<String> = patterns.iter().map(|p| p.replace("{}", c)).collect();
-                    find(&format!("{quantity} {c}"), &aliases).map(|i| {
-                        let pattern = aliases.iter().position(|a| *a == lower[i]).unwrap_or(0);
-                        (i, pattern)
-                    })
+    /// Per component of an optional group: its column and the pattern that
+    /// named it.
+    fn group(&mut self, patterns: &[&str], components: &[&str], quantity: &str) -> GroupHits {
+        components
+            .iter()
+            .map(|c| {
+                let aliases: Vec<String> = patterns.iter().map(|p| p.replace("{}", c)).collect();
+                self.find(&format!("{quantity} {c}"), &aliases).map(|i| {
+                    let pattern = aliases.iter().position(|a| *a == self.lower[i]).unwrap_or(0);
+                    (i, pattern)
                 })
-                .collect()
-        };
-        let orientation_hits = group(&ORIENTATION_PATTERNS, &["w", "x", "y", "z"], "orientation");
-        let position_hits = group(&POSITION_PATTERNS, &AXES, "position");
-        let accel_hits = group(&ACCEL_PATTERNS, &AXES, "accelerometer");
-        let gyro_hits = group(&GYRO_PATTERNS, &AXES, "gyro");
+            })
+            .collect()
+    }
+}
 
-        warnings.extend(time_warning);
-        let (Some(time), Some(force), Some(torque)) = (time, force, torque) else {
-            return Err(LogError::MissingColumns {
+/// What the optional groups' names found.
+struct OptionalHits {
+    orientation: GroupHits,
+    position: GroupHits,
+    accel: GroupHits,
+    gyro: GroupHits,
+}
+
+/// The optional groups a log has, each complete.
+struct OptionalColumns {
+    orientation: Option<[usize; 4]>,
+    position: Option<[usize; 3]>,
+    imu: Option<ImuColumns>,
+}
+
+impl OptionalHits {
+    /// Each group all or nothing (half a group is an error, naming what is
+    /// there and what is missing); a position needs the orientation; an
+    /// accelerometer without a gyro (or the other way round) is ignored,
+    /// with a warning.
+    fn resolve(
+        &self,
+        header: &[String],
+        place: &Place,
+        warnings: &mut Vec<String>,
+    ) -> Result<OptionalColumns, LogError> {
+        let orientation = complete::<4>(&self.orientation).map_err(|(found, _)| LogError::PartialOrientation {
+            place: place.clone(),
+            found: names_of(header, &found),
+            missing: missing_names(&ORIENTATION_PATTERNS, &["w", "x", "y", "z"], &self.orientation),
+        })?;
+        let three = |hits: &GroupHits, patterns: &[&str], group: &'static str| {
+            complete::<3>(hits).map_err(|(found, _)| LogError::PartialGroup {
                 place: place.clone(),
-                missing: missing.join(", "),
-                found: found_list(header),
-                accepted: accepted.join("; ").into(),
-            });
+                group,
+                found: names_of(header, &found).into(),
+                missing: missing_names(patterns, &AXES, hits).into(),
+                names: group_names(patterns),
+            })
         };
-
-        let orientation = match complete::<4>(&orientation_hits) {
-            Ok(columns) => columns,
-            Err((found, _)) => {
-                return Err(LogError::PartialOrientation {
-                    place: place.clone(),
-                    found: names_of(header, &found),
-                    missing: missing_names(&ORIENTATION_PATTERNS, &["w", "x", "y", "z"], &orientation_hits),
-                });
-            }
-        };
-        let three =
-            |hits: &GroupHits, patterns: &[&str], group: &'static str| -> Result<Option<[usize; 3]>, LogError> {
-                complete::<3>(hits).map_err(|(found, _)| LogError::PartialGroup {
-                    place: place.clone(),
-                    group,
-                    found: names_of(header, &found).into(),
-                    missing: missing_names(patterns, &AXES, hits).into(),
-                    names: group_names(patterns),
-                })
-            };
-        let position = three(&position_hits, &POSITION_PATTERNS, "position")?;
-        let accel = three(&accel_hits, &ACCEL_PATTERNS, "accelerometer")?;
-        let gyro = three(&gyro_hits, &GYRO_PATTERNS, "gyro")?;
+        let position = three(&self.position, &POSITION_PATTERNS, "position")?;
+        let accel = three(&self.accel, &ACCEL_PATTERNS, "accelerometer")?;
+        let gyro = three(&self.gyro, &GYRO_PATTERNS, "gyro")?;
         if let Some(p) = position
             && orientation.is_none()
         {
@@ -334,49 +476,43 @@ impl ColumnLayout {
                 found: names_of(header, &p),
             });
         }
-        let imu = match (accel, gyro) {
-            (Some(accel), Some(gyro)) => Some(ImuColumns { accel, gyro }),
-            (None, None) => None,
-            (Some(accel), None) => {
-                warnings.push(format!(
-                    "{place}: accelerometer columns {} but no gyro columns (wx,wy,wz): an IMU reading needs both, \
-                     so they are ignored; add the gyro's wx,wy,wz (rad/s, or --gyro-unit deg/s) to use them",
-                    names_of(header, &accel)
-                ));
-                None
-            }
-            (None, Some(gyro)) => {
-                warnings.push(format!(
-                    "{place}: gyro columns {} but no accelerometer columns (ax,ay,az): an IMU reading needs both, \
-                     so they are ignored; add the accelerometer's ax,ay,az (m/s2, or --accel-unit g) to use them",
-                    names_of(header, &gyro)
-                ));
-                None
-            }
-        };
-
-        let time_columns = time.columns();
-        let needed_fields = force
-            .iter()
-            .chain(&torque)
-            .chain(orientation.iter().flatten())
-            .chain(position.iter().flatten())
-            .chain(imu.iter().flat_map(|i| i.accel.iter().chain(&i.gyro)))
-            .chain(time_columns.iter())
-            .max()
-            .map_or(0, |m| m + 1);
-        let layout = Self {
-            time,
-            force,
-            torque,
+        let imu = imu_columns(accel, gyro, header, place, warnings);
+        Ok(OptionalColumns {
             orientation,
             position,
             imu,
-            time_fallback,
-            names: header.iter().map(|h| h.trim().to_owned()).collect(),
-            needed_fields,
-        };
-        Ok((layout, warnings))
+        })
+    }
+}
+
+/// The IMU of both groups; one alone is ignored, with a warning saying
+/// what to add.
+fn imu_columns(
+    accel: Option<[usize; 3]>,
+    gyro: Option<[usize; 3]>,
+    header: &[String],
+    place: &Place,
+    warnings: &mut Vec<String>,
+) -> Option<ImuColumns> {
+    match (accel, gyro) {
+        (Some(accel), Some(gyro)) => Some(ImuColumns { accel, gyro }),
+        (None, None) => None,
+        (Some(accel), None) => {
+            warnings.push(format!(
+                "{place}: accelerometer columns {} but no gyro columns (wx,wy,wz): an IMU reading needs both, \
+                 so they are ignored; add the gyro's wx,wy,wz (rad/s, or --gyro-unit deg/s) to use them",
+                names_of(header, &accel)
+            ));
+            None
+        }
+        (None, Some(gyro)) => {
+            warnings.push(format!(
+                "{place}: gyro columns {} but no accelerometer columns (ax,ay,az): an IMU reading needs both, \
+                 so they are ignored; add the accelerometer's ax,ay,az (m/s2, or --accel-unit g) to use them",
+                names_of(header, &gyro)
+            ));
+            None
+        }
     }
 }
 

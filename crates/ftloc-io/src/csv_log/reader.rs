@@ -514,8 +514,42 @@ impl<R: Read> CsvLogReader<R> {
     }
 
     /// Parses the current record (a data row at `line`): `Ok(None)` when it
-    /// is skipped.
+    /// is skipped (a missing value, counted). The steps: the row's shape,
+    /// the time (first: it must increase even across skipped rows), the
+    /// wrench, the pose, the IMU.
     fn parse_row(&mut self, line: u64) -> Result<Option<Sample>, LogError> {
+        self.check_row(line)?;
+        self.fall_back_to_receive_time(line);
+        let Some(time_secs) = self.row_time(line)? else {
+            return Ok(None);
+        };
+        let Some(wrench) = self.row_wrench(line)? else {
+            return Ok(None);
+        };
+        let Some((world_from_sensor, sensor_position_in_world)) = self.row_pose(line)? else {
+            return Ok(None);
+        };
+        let Some(imu) = self.row_imu(line)? else {
+            return Ok(None);
+        };
+        self.note_accel(line, imu.as_ref());
+        Ok(Some(Sample {
+            time_secs,
+            wrench,
+            world_from_sensor,
+            sensor_position_in_world,
+            imu,
+        }))
+    }
+
+    /// A skipped row (counted): `None` for a step's result.
+    fn skipped<T>(&mut self, line: u64, column: usize) -> Option<T> {
+        self.skip(line, column);
+        None
+    }
+
+    /// The current record has the fields the layout reads, in UTF-8.
+    fn check_row(&self, line: u64) -> Result<(), LogError> {
         let record = &self.record;
         if record.len() < self.layout.needed_fields {
             return Err(LogError::ShortRow {
@@ -534,9 +568,13 @@ impl<R: Read> CsvLogReader<R> {
                 place: self.place(line, column),
             });
         }
-        let row_index = self.stats.rows - 1;
+        Ok(())
+    }
 
-        // Time first: it must increase even across skipped rows.
+    /// Unstamped ROS 1 messages (`field.header.stamp` 0 in the first row):
+    /// the times come from the receive time `%time` instead, with a warning.
+    fn fall_back_to_receive_time(&mut self, line: u64) {
+        let record = &self.record;
         if self.stats.samples == 0
             && matches!(self.previous_time, PreviousTime::None)
             && let (TimeSource::Nanoseconds(i), Some(fallback)) = (self.layout.time, self.layout.time_fallback)
@@ -552,6 +590,11 @@ impl<R: Read> CsvLogReader<R> {
             self.layout.time = TimeSource::Nanoseconds(fallback);
             self.layout.time_fallback = None;
         }
+    }
+
+    /// The row's time in seconds, checked to increase; `None`: skipped.
+    fn row_time(&mut self, line: u64) -> Result<Option<f64>, LogError> {
+        let row_index = self.stats.rows - 1;
         let record = &self.record;
         let time_secs = match self.layout.time {
             TimeSource::Rate => row_index as f64 / self.rate_hz.unwrap_or(1.0),
@@ -576,19 +619,19 @@ impl<R: Read> CsvLogReader<R> {
                     }
                     t
                 }
-                Ok(_) => return Ok(self.skip(line, i)),
+                Ok(_) => return Ok(self.skipped(line, i)),
             },
             TimeSource::Nanoseconds(i) => match field_nanos(record.field(i)) {
                 Err(()) => return Err(self.not_numeric(line, i)),
                 Ok(Some(ns)) => self.nanosecond_time(line, i, ns, false)?,
-                Ok(None) => return Ok(self.skip(line, i)),
+                Ok(None) => return Ok(self.skipped(line, i)),
             },
             TimeSource::SecNanosec(si, ni) => {
                 let (sec, nanosec) = match (field_integer(record.field(si)), field_integer(record.field(ni))) {
                     (Err(()), _) => return Err(self.not_integer(line, si, "whole seconds of the stamp")),
                     (_, Err(())) => return Err(self.not_integer(line, ni, "nanoseconds of the stamp")),
-                    (Ok(None), _) => return Ok(self.skip(line, si)),
-                    (_, Ok(None)) => return Ok(self.skip(line, ni)),
+                    (Ok(None), _) => return Ok(self.skipped(line, si)),
+                    (_, Ok(None)) => return Ok(self.skipped(line, ni)),
                     (Ok(Some(s)), Ok(Some(n))) => (s, n),
                 };
                 if !(0..1_000_000_000).contains(&nanosec) {
@@ -609,6 +652,12 @@ impl<R: Read> CsvLogReader<R> {
             }
         };
 
+        Ok(Some(time_secs))
+    }
+
+    /// The row's wrench in SI units, checked against the plausible
+    /// magnitudes; `None`: skipped.
+    fn row_wrench(&mut self, line: u64) -> Result<Option<Wrench>, LogError> {
         let mut values = [0.0f64; 6];
         let columns = [
             self.layout.force[0],
@@ -639,10 +688,20 @@ impl<R: Read> CsvLogReader<R> {
                     }
                     *value = si;
                 }
-                Ok(_) => return Ok(self.skip(line, column)),
+                Ok(_) => return Ok(self.skipped(line, column)),
             }
         }
 
+        Ok(Some(Wrench::new(
+            Vector3::new(values[0], values[1], values[2]),
+            Vector3::new(values[3], values[4], values[5]),
+        )))
+    }
+
+    /// The row's orientation and position, each when the log has its
+    /// columns and the row its cells; `None`: skipped.
+    #[allow(clippy::type_complexity)]
+    fn row_pose(&mut self, line: u64) -> Result<Option<(Option<UnitQuaternion<f64>>, Option<Vector3<f64>>)>, LogError> {
         // A row with every pose cell empty has no pose (a converted bag's
         // sample outside the pose stream); with orientation columns alone an
         // empty cell is a missing value, as it always was.
@@ -656,8 +715,8 @@ impl<R: Read> CsvLogReader<R> {
             Some(columns) => {
                 let q = match self.cells(line, &columns)? {
                     Cells::Values(q) => q,
-                    Cells::Empty => return Ok(self.skip(line, columns[0])),
-                    Cells::Missing(column) => return Ok(self.skip(line, column)),
+                    Cells::Empty => return Ok(self.skipped(line, columns[0])),
+                    Cells::Missing(column) => return Ok(self.skipped(line, column)),
                 };
                 let quaternion = Quaternion::new(q[0], q[1], q[2], q[3]);
                 let norm = quaternion.norm();
@@ -677,18 +736,24 @@ impl<R: Read> CsvLogReader<R> {
             Some(_) if no_pose => None,
             Some(columns) => match self.cells(line, &columns)? {
                 Cells::Empty => None,
-                Cells::Missing(column) => return Ok(self.skip(line, column)),
+                Cells::Missing(column) => return Ok(self.skipped(line, column)),
                 Cells::Values(p) => Some(self.checked(line, &columns, p, 1.0, Motion::Position)?),
             },
         };
 
+        Ok(Some((world_from_sensor, sensor_position_in_world)))
+    }
+
+    /// The row's IMU reading, when the log has IMU columns and the row its
+    /// cells; `None`: skipped.
+    fn row_imu(&mut self, line: u64) -> Result<Option<Option<ImuReading>>, LogError> {
         let imu = match self.layout.imu {
             None => None,
             Some(columns) => match (self.cells(line, &columns.accel)?, self.cells(line, &columns.gyro)?) {
                 (Cells::Empty, Cells::Empty) => None,
-                (Cells::Missing(column), _) | (_, Cells::Missing(column)) => return Ok(self.skip(line, column)),
-                (Cells::Empty, _) => return Ok(self.skip(line, columns.accel[0])),
-                (_, Cells::Empty) => return Ok(self.skip(line, columns.gyro[0])),
+                (Cells::Missing(column), _) | (_, Cells::Missing(column)) => return Ok(self.skipped(line, column)),
+                (Cells::Empty, _) => return Ok(self.skipped(line, columns.accel[0])),
+                (_, Cells::Empty) => return Ok(self.skipped(line, columns.gyro[0])),
                 (Cells::Values(a), Cells::Values(w)) => Some(ImuReading {
                     specific_force_in_sensor: self.checked(line, &columns.accel, a, self.accel_scale, Motion::Accel)?,
                     angular_velocity_in_sensor: self.checked(line, &columns.gyro, w, self.gyro_scale, Motion::Gyro)?,
@@ -696,7 +761,13 @@ impl<R: Read> CsvLogReader<R> {
             },
         };
 
-        if let (Some(reading), Some(magnitudes)) = (&imu, &mut self.accel_check) {
+        Ok(Some(imu))
+    }
+
+    /// Keeps the first readings' accelerometer magnitudes, to check the
+    /// accelerometer's unit once there are enough.
+    fn note_accel(&mut self, line: u64, imu: Option<&ImuReading>) {
+        if let (Some(reading), Some(magnitudes)) = (imu, &mut self.accel_check) {
             if magnitudes.is_empty() {
                 self.first_accel_line = line;
             }
@@ -705,18 +776,6 @@ impl<R: Read> CsvLogReader<R> {
                 self.check_accel_unit();
             }
         }
-
-        let wrench = Wrench::new(
-            Vector3::new(values[0], values[1], values[2]),
-            Vector3::new(values[3], values[4], values[5]),
-        );
-        Ok(Some(Sample {
-            time_secs,
-            wrench,
-            world_from_sensor,
-            sensor_position_in_world,
-            imu,
-        }))
     }
 
     /// Whether every one of `columns` is empty in the current row.

@@ -681,7 +681,9 @@ fn run_sweep(
     ))
 }
 
-/// Runs every table and sweep.
+/// Runs every table and sweep: Tables 1 (with a real and an ideal
+/// calibration), 2 and 3, the spread, samples and noise sweeps, the sensor
+/// presets, and when the thresholds hold.
 ///
 /// # Errors
 /// An invalid configuration or a failure of the core on simulated data.
@@ -691,9 +693,41 @@ pub fn run(config: &ExperimentConfig) -> Result<PaperResults> {
     let (touches, t1) = table1(config, &config.sensor)?;
     let (_, t1_ideal) = table1(config, &config.sensor.clone().ideal_calibration())?;
     trials += t1.len() + t1_ideal.len();
-    let table1 = touches
+    let table1 = table1_rows(&touches, &t1);
+    let (table2, n2) = table2(config)?;
+    let (table3, n3) = table3(config)?;
+    trials += n2 + n3;
+    let ideal = config.sensor.clone().ideal_calibration();
+    let (spread_sweep, n) = spread_sweep(config, &ideal)?;
+    trials += n;
+    let (samples_sweep, n) = samples_sweep(config, &ideal)?;
+    trials += n;
+    let (noise_sweep, n) = noise_sweep(config, &ideal)?;
+    trials += n;
+    let (sensors, n) = sensor_rows(config)?;
+    trials += n;
+    let conditions = conditions(&spread_sweep, &samples_sweep, &noise_sweep);
+    Ok(PaperResults {
+        config: config.clone(),
+        table1,
+        table1_summary: summarise(&t1),
+        table1_ideal_summary: summarise(&t1_ideal),
+        table2,
+        table3,
+        spread_sweep,
+        samples_sweep,
+        noise_sweep,
+        sensors,
+        conditions,
+        trials,
+    })
+}
+
+/// Table 1's rows from its touches and their outcomes.
+fn table1_rows(touches: &[Touch], t1: &[TrialOutcome]) -> Vec<Table1Row> {
+    touches
         .iter()
-        .zip(&t1)
+        .zip(t1)
         .enumerate()
         .map(|(i, (touch, o))| Table1Row {
             point: i + 1,
@@ -710,43 +744,53 @@ pub fn run(config: &ExperimentConfig) -> Result<PaperResults> {
             bound_rms_mm: o.bound.map(|c| c.trace().max(0.0).sqrt() * 1e3),
             published_mm: published::TABLE1_MM[i],
         })
-        .collect();
-    let (table2, n2) = table2(config)?;
-    let (table3, n3) = table3(config)?;
-    trials += n2 + n3;
+        .collect()
+}
 
-    let ideal = config.sensor.clone().ideal_calibration();
+/// The RMS error against the friction cone's half-angle (ideal
+/// calibration), and its number of trials.
+fn spread_sweep(config: &ExperimentConfig, ideal: &SensorModel) -> Result<(Sweep, usize)> {
     let per = config.sweep_trials;
     let cones = &config.cones_deg;
-    let (spread_sweep, n) = run_sweep(
+    run_sweep(
         config,
         "spread",
         "friction-cone half-angle (degrees)",
         cones,
         |cone, i| {
-            sweep_setups(config, &format!("spread/{i}"), per, &ideal, |s| {
+            sweep_setups(config, &format!("spread/{i}"), per, ideal, |s| {
                 s.contact.cone_half_angle_deg = cone;
             })
         },
         |x, _| x,
-    )?;
-    trials += n;
+    )
+}
+
+/// The RMS error against the samples per press (the sample rate), and its
+/// number of trials.
+fn samples_sweep(config: &ExperimentConfig, ideal: &SensorModel) -> Result<(Sweep, usize)> {
+    let per = config.sweep_trials;
     let rates = &config.rates_hz;
-    let (samples_sweep, n) = run_sweep(
+    run_sweep(
         config,
         "samples",
         "samples per press",
         rates,
         |rate, i| {
-            sweep_setups(config, &format!("samples/{i}"), per, &ideal, |s| {
+            sweep_setups(config, &format!("samples/{i}"), per, ideal, |s| {
                 s.sensor.rate_hz = rate;
             })
         },
         |_, chunk| chunk.iter().map(|o| o.samples_used as f64).sum::<f64>() / chunk.len().max(1) as f64,
-    )?;
-    trials += n;
+    )
+}
+
+/// The RMS error against the noise level (force and torque scaled alike),
+/// and its number of trials.
+fn noise_sweep(config: &ExperimentConfig, ideal: &SensorModel) -> Result<(Sweep, usize)> {
+    let per = config.sweep_trials;
     let scales = &config.noise_scales;
-    let (noise_sweep, n) = run_sweep(
+    run_sweep(
         config,
         "noise",
         "force noise std (N); torque noise scaled alike",
@@ -758,9 +802,13 @@ pub fn run(config: &ExperimentConfig) -> Result<PaperResults> {
             sweep_setups(config, &format!("noise/{i}"), per, &sensor, |_| {})
         },
         |scale, _| ideal.force_noise_std_n.x * scale,
-    )?;
-    trials += n;
+    )
+}
 
+/// The sweeps' base press with each sensor preset (ideal calibration), and
+/// the number of trials.
+fn sensor_rows(config: &ExperimentConfig) -> Result<(Vec<SensorRow>, usize)> {
+    let mut trials = 0;
     let mut sensors = Vec::new();
     for (name, length, force) in [
         ("nano17", 0.05, 3.0),
@@ -791,6 +839,12 @@ pub fn run(config: &ExperimentConfig) -> Result<PaperResults> {
         });
     }
 
+    Ok((sensors, trials))
+}
+
+/// Per localizer and threshold (1 and 0.5 mm), the limits of each sweep
+/// within which the error stays below it.
+fn conditions(spread_sweep: &Sweep, samples_sweep: &Sweep, noise_sweep: &Sweep) -> Vec<Condition> {
     let mut conditions = Vec::new();
     for threshold_mm in [1.0, 0.5] {
         for method in [Method::Paper, Method::PaperWide, Method::Lsq, Method::Robust] {
@@ -804,18 +858,5 @@ pub fn run(config: &ExperimentConfig) -> Result<PaperResults> {
         }
     }
 
-    Ok(PaperResults {
-        config: config.clone(),
-        table1,
-        table1_summary: summarise(&t1),
-        table1_ideal_summary: summarise(&t1_ideal),
-        table2,
-        table3,
-        spread_sweep,
-        samples_sweep,
-        noise_sweep,
-        sensors,
-        conditions,
-        trials,
-    })
+    conditions
 }
