@@ -425,15 +425,19 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn the_collector_keeps_few_samples_and_one_plot_per_contact() {
-        let samples = presses(60);
+    /// Locates `samples` with the collector attached (the fits on their
+    /// own thread when `background`): the results, the most samples the
+    /// collector kept at once, its data.
+    fn collect(samples: &[ftloc_core::Sample], background: bool) -> (Vec<ContactResult>, usize, PlotData) {
         let config = ftloc_core::LocateConfig::default();
         let mut locator = ContactLocator::new(config).unwrap();
         let mut collector = PlotCollector::new(config.use_differences);
         collector.attach(&mut locator);
+        if background {
+            locator.fit_in_background().unwrap();
+        }
         let (mut results, mut most) = (Vec::new(), 0);
-        for s in &samples {
+        for s in samples {
             let r = locator.push(s).unwrap();
             collector.after_push(&mut locator, r.iter());
             results.extend(r);
@@ -447,10 +451,16 @@ mod tests {
             .collect();
         collector.after_push(&mut locator, late.iter());
         results.extend(late);
+        (results, most, collector.finish())
+    }
+
+    #[test]
+    fn the_collector_keeps_few_samples_and_one_plot_per_contact() {
+        let samples = presses(60);
+        let (results, most, data) = collect(&samples, false);
         // 30 presses; the samples kept are a few seconds' worth, not the log.
         assert_eq!(results.len(), 30);
         assert!(most < 6000, "{most} samples kept");
-        let data = collector.finish();
         assert_eq!(data.contacts.len(), 30);
         assert_eq!(
             data.timeline.bins().iter().map(|b| b.count).sum::<usize>(),
@@ -471,31 +481,17 @@ mod tests {
     #[test]
     fn fits_in_the_background_give_the_same_pictures_data() {
         let samples = presses(30);
-        let config = ftloc_core::LocateConfig::default();
-        let run = |background: bool| {
-            let mut locator = ContactLocator::new(config).unwrap();
-            let mut collector = PlotCollector::new(config.use_differences);
-            collector.attach(&mut locator);
-            if background {
-                locator.fit_in_background().unwrap();
-            }
-            for s in &samples {
-                let r = locator.push(s).unwrap();
-                collector.after_push(&mut locator, r.iter());
-            }
-            let late: Vec<_> = locator
-                .finish()
-                .unwrap()
-                .into_iter()
-                .chain(std::iter::from_fn(|| locator.pop_ready()))
-                .collect();
-            collector.after_push(&mut locator, late.iter());
-            collector.finish()
-        };
-        let (here, behind) = (run(false), run(true));
+        let ((_, _, here), (_, most, behind)) = (collect(&samples, false), collect(&samples, true));
         assert_eq!(here.contacts.len(), 15);
         assert_eq!(format!("{:?}", here.contacts), format!("{:?}", behind.contacts));
         assert_eq!(format!("{:?}", here.timeline), format!("{:?}", behind.timeline));
+        // Kept back to the earliest fit in flight: at most the 8 events
+        // waiting for the fit thread, the one it fits, one done but not yet
+        // collected and the one being detected, a press every 2 s, and the
+        // margins (a slow fit thread, as in a debug build on a busy
+        // machine, fills the queue: 19 599 seen).
+        let bound = (8 + 3) * 2000 + 1000;
+        assert!(most <= bound, "{most} samples kept");
     }
 
     #[test]
