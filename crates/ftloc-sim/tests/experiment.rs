@@ -1,7 +1,7 @@
 //! The experiment is deterministic whatever the thread count, and its
 //! tables carry the source's published numbers beside ours.
 
-use ftloc_sim::experiment::{ExperimentConfig, Method, published, run};
+use ftloc_sim::experiment::{ComparedMethod, ExperimentConfig, published, run};
 
 #[test]
 fn the_results_do_not_depend_on_the_thread_count() {
@@ -21,7 +21,7 @@ fn the_results_do_not_depend_on_the_thread_count() {
     }
     // The traditional method is biased by the wrong probe length: at least
     // the length error minus the ball's worst-case offset.
-    let trad = a.table1_summary.mean_error_mm[Method::Traditional.index()].unwrap();
+    let trad = a.table1_summary.mean_error_mm[ComparedMethod::Traditional.index()].unwrap();
     assert!(
         trad > 1e3 * one.nominal_length_error_m * 0.9,
         "traditional error {trad} mm"

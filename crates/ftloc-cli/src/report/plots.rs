@@ -5,7 +5,7 @@ use std::path::Path;
 use std::sync::Once;
 
 use anyhow::{Context, anyhow};
-use ftloc_sim::experiment::{Method, Sweep};
+use ftloc_sim::experiment::{ComparedMethod, Sweep};
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
@@ -44,26 +44,41 @@ enum Stroke {
 
 /// The methods drawn: colour, marker and line, each pair distinct, so that
 /// methods with nearly equal errors (ftloc lsq and robust) stay visible.
-const SERIES: [(Method, RGBColor, Marker, Stroke); 4] = [
-    (Method::Paper, RGBColor(214, 39, 40), Marker::Circle, Stroke::Solid),
+const SERIES: [(ComparedMethod, RGBColor, Marker, Stroke); 4] = [
     (
-        Method::PaperWide,
+        ComparedMethod::Paper,
+        RGBColor(214, 39, 40),
+        Marker::Circle,
+        Stroke::Solid,
+    ),
+    (
+        ComparedMethod::PaperWide,
         RGBColor(255, 127, 14),
         Marker::Triangle,
         Stroke::Dashed,
     ),
-    (Method::Lsq, RGBColor(31, 119, 180), Marker::Square, Stroke::Solid),
-    (Method::Robust, RGBColor(44, 160, 44), Marker::Cross, Stroke::Dashed),
+    (
+        ComparedMethod::Lsq,
+        RGBColor(31, 119, 180),
+        Marker::Square,
+        Stroke::Solid,
+    ),
+    (
+        ComparedMethod::Robust,
+        RGBColor(44, 160, 44),
+        Marker::Cross,
+        Stroke::Dashed,
+    ),
 ];
 
 /// A method's name in the legend, in words.
-fn plot_label(method: Method) -> &'static str {
+fn plot_label(method: ComparedMethod) -> &'static str {
     match method {
-        Method::Traditional => "traditional (known probe length)",
-        Method::Paper => "source method (consecutive pairs)",
-        Method::PaperWide => "source method, pairs N/8 apart",
-        Method::Lsq => "ftloc least squares (--method lsq)",
-        Method::Robust => "ftloc robust, the default (--method robust)",
+        ComparedMethod::Traditional => "traditional (known probe length)",
+        ComparedMethod::Paper => "source method (consecutive pairs)",
+        ComparedMethod::PaperWide => "source method, pairs N/8 apart",
+        ComparedMethod::Lsq => "ftloc least squares (--method lsq)",
+        ComparedMethod::Robust => "ftloc robust, the default (--method robust)",
     }
 }
 

@@ -4,13 +4,18 @@
 
 use std::fmt::Write as _;
 
-use ftloc_sim::experiment::{Condition, METHODS, Method, PaperResults, Sweep, SweepPoint, published, trial};
+use ftloc_sim::experiment::{ComparedMethod, Condition, METHODS, PaperResults, Sweep, SweepPoint, published, trial};
 
 use crate::text_table::{Align, TextTable};
 
 /// The methods compared in the tables after Table 1 (the traditional one
 /// needs a probe of known length and is only meaningful in Table 1 and 3).
-const LOCALIZERS: [Method; 4] = [Method::Paper, Method::PaperWide, Method::Lsq, Method::Robust];
+const LOCALIZERS: [ComparedMethod; 4] = [
+    ComparedMethod::Paper,
+    ComparedMethod::PaperWide,
+    ComparedMethod::Lsq,
+    ComparedMethod::Robust,
+];
 
 /// A length in mm with a precision that suits it.
 fn mm(v: Option<f64>) -> String {
@@ -78,7 +83,7 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
     })
 }
 
-fn sweep_efficiencies(results: &PaperResults, m: Method) -> Vec<f64> {
+fn sweep_efficiencies(results: &PaperResults, m: ComparedMethod) -> Vec<f64> {
     [&results.spread_sweep, &results.samples_sweep, &results.noise_sweep]
         .iter()
         .flat_map(|s| s.points.iter())
@@ -114,7 +119,7 @@ fn describe_max(sweep: &Sweep, value: Option<f64>, unit: &str) -> String {
     }
 }
 
-fn condition(results: &PaperResults, m: Method, threshold_mm: f64) -> Option<&Condition> {
+fn condition(results: &PaperResults, m: ComparedMethod, threshold_mm: f64) -> Option<&Condition> {
     results
         .conditions
         .iter()
@@ -427,7 +432,7 @@ fn distance_from_bound(s: &mut String, results: &PaperResults) {
 }
 
 /// One method's row of [`distance_from_bound`].
-fn efficiency_row(results: &PaperResults, m: Method) -> Vec<String> {
+fn efficiency_row(results: &PaperResults, m: ComparedMethod) -> Vec<String> {
     let t2: Vec<f64> = results.table2.iter().filter_map(|r| r.efficiency[m.index()]).collect();
     let t2_mean = (!t2.is_empty()).then(|| t2.iter().sum::<f64>() / t2.len() as f64);
     let sw = sweep_efficiencies(results, m);
@@ -564,8 +569,8 @@ fn figures(s: &mut String, results: &PaperResults, plots: &[&str]) {
             row.extend(LOCALIZERS.iter().map(|m| mm(e.rms_error_mm[m.index()])));
             row.extend([
                 mm(e.bound_rms_mm),
-                ratio(e.efficiency[Method::Lsq.index()]),
-                ratio(e.efficiency[Method::Robust.index()]),
+                ratio(e.efficiency[ComparedMethod::Lsq.index()]),
+                ratio(e.efficiency[ComparedMethod::Robust.index()]),
             ]);
             t.row(row);
         }
@@ -597,9 +602,9 @@ fn caveats(s: &mut String) {
 fn verdict(results: &PaperResults) -> String {
     let c = &results.config;
     let t1 = &results.table1_summary;
-    let paper = t1.rms_error_mm[Method::Paper.index()];
-    let robust = t1.rms_error_mm[Method::Robust.index()];
-    let trad = t1.rms_error_mm[Method::Traditional.index()];
+    let paper = t1.rms_error_mm[ComparedMethod::Paper.index()];
+    let robust = t1.rms_error_mm[ComparedMethod::Robust.index()];
+    let trad = t1.rms_error_mm[ComparedMethod::Traditional.index()];
     let mut s = format!(
         "**In this run:** with {} and a {:.0}° friction cone, the traditional method errs by {} mm RMS \
          (the source: 2.5 mm), the source method read literally by {} mm, and ftloc's default by {} mm \
@@ -611,17 +616,17 @@ fn verdict(results: &PaperResults) -> String {
         mm(robust),
         mm(t1.bound_rms_mm)
     );
-    let sub_mm = |m: Method| t1.rms_error_mm[m.index()].is_some_and(|e| e < 1.0);
+    let sub_mm = |m: ComparedMethod| t1.rms_error_mm[m.index()].is_some_and(|e| e < 1.0);
     let verdict = |ok: bool| if ok { "reproduced" } else { "not reproduced" };
     s.push_str(&format!(
         "Sub-millimetre accuracy as in the source's Table 1 is {} for the literal source method, {} for the \
          same search over wide pairs ({} mm) and {} for ftloc's estimators. ",
-        verdict(sub_mm(Method::Paper)),
-        verdict(sub_mm(Method::PaperWide)),
-        mm(t1.rms_error_mm[Method::PaperWide.index()]),
-        verdict(sub_mm(Method::Robust) && sub_mm(Method::Lsq))
+        verdict(sub_mm(ComparedMethod::Paper)),
+        verdict(sub_mm(ComparedMethod::PaperWide)),
+        mm(t1.rms_error_mm[ComparedMethod::PaperWide.index()]),
+        verdict(sub_mm(ComparedMethod::Robust) && sub_mm(ComparedMethod::Lsq))
     ));
-    if let Some(cond) = condition(results, Method::Lsq, 1.0) {
+    if let Some(cond) = condition(results, ComparedMethod::Lsq, 1.0) {
         s.push_str(&format!(
             "An estimator at the bound needs a cone half-angle of {} (a measured spread above about {}°) for 1 mm, ",
             describe_min(&results.spread_sweep, cond.min_cone_half_angle_deg, "°", 1),
@@ -630,14 +635,14 @@ fn verdict(results: &PaperResults) -> String {
                 .map_or("—".into(), |p| format!("{:.0}", p.mean_spread_deg))
         ));
     }
-    if let Some(cond) = condition(results, Method::Lsq, 0.5) {
+    if let Some(cond) = condition(results, ComparedMethod::Lsq, 0.5) {
         s.push_str(&format!(
             "{} for 0.5 mm, and, for 0.5 mm at the base setting, force noise of {}. ",
             describe_min(&results.spread_sweep, cond.min_cone_half_angle_deg, "°", 1),
             describe_max(&results.noise_sweep, cond.max_force_noise_n, " N")
         ));
     }
-    if let Some(cond) = condition(results, Method::Paper, 1.0) {
+    if let Some(cond) = condition(results, ComparedMethod::Paper, 1.0) {
         s.push_str(&format!(
             "The literal source method reaches 1 mm only with a cone of {} and noise {}: its \
              candidates come from pairs of consecutive samples, whose forces are nearly parallel, so \
@@ -682,15 +687,15 @@ fn terminal_table1(s: &mut String, results: &PaperResults) {
         ("published source", r),
     ]);
     for row in &results.table1 {
-        let e = |m: Method| mm(row.error_mm[m.index()]);
+        let e = |m: ComparedMethod| mm(row.error_mm[m.index()]);
         t.row(vec![
             row.point.to_string(),
             row.face.clone(),
-            e(Method::Traditional),
-            e(Method::Paper),
-            e(Method::PaperWide),
-            e(Method::Lsq),
-            e(Method::Robust),
+            e(ComparedMethod::Traditional),
+            e(ComparedMethod::Paper),
+            e(ComparedMethod::PaperWide),
+            e(ComparedMethod::Lsq),
+            e(ComparedMethod::Robust),
             mm(row.bound_rms_mm),
             format!("{:.2}", row.published_mm.0),
             format!("{:.2}", row.published_mm.1),
@@ -731,8 +736,8 @@ fn terminal_table2(s: &mut String, results: &PaperResults) {
         t.row(vec![
             row.point.clone(),
             row.face.clone(),
-            quad(row.std_mm[Method::Paper.index()]),
-            quad(row.std_mm[Method::Robust.index()]),
+            quad(row.std_mm[ComparedMethod::Paper.index()]),
+            quad(row.std_mm[ComparedMethod::Robust.index()]),
             quad(row.bound_std_mm),
             format!("{:.2} / {:.2} / {:.2} / {:.2}", p.0, p.1, p.2, p.3),
         ]);
@@ -759,9 +764,9 @@ fn terminal_table3(s: &mut String, results: &PaperResults) {
         let p = row.published_mm;
         t.row(vec![
             row.set.to_string(),
-            triple(row.stats_mm[Method::Paper.index()]),
-            triple(row.stats_mm[Method::Lsq.index()]),
-            triple(row.stats_mm[Method::Robust.index()]),
+            triple(row.stats_mm[ComparedMethod::Paper.index()]),
+            triple(row.stats_mm[ComparedMethod::Lsq.index()]),
+            triple(row.stats_mm[ComparedMethod::Robust.index()]),
             format!("{:.2} / {:.2} / {:.2}", p.0, p.1, p.2),
         ]);
     }

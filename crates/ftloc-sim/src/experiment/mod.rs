@@ -30,7 +30,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
 pub use cube::Touch;
-pub use trial::{METHODS, Method, N_METHODS, TrialOutcome, TrialSetup, run_trial};
+pub use trial::{ComparedMethod, METHODS, N_METHODS, TrialOutcome, TrialSetup, run_trial};
 
 use crate::dmath::{degrees, radians};
 use crate::error::Result;
@@ -287,7 +287,7 @@ pub struct Sweep {
 
 impl Sweep {
     /// RMS errors (mm) of `method` as `(x, rms)` pairs.
-    pub fn series(&self, method: Method) -> Vec<(f64, f64)> {
+    pub fn series(&self, method: ComparedMethod) -> Vec<(f64, f64)> {
         self.points
             .iter()
             .filter_map(|p| p.summary.rms_error_mm[method.index()].map(|e| (p.x, e)))
@@ -296,7 +296,7 @@ impl Sweep {
 
     /// RMS errors (mm) of `method` with their standard errors, as
     /// `(x, rms, se)` (se 0 when unknown).
-    pub fn series_with_errors(&self, method: Method) -> Vec<(f64, f64, f64)> {
+    pub fn series_with_errors(&self, method: ComparedMethod) -> Vec<(f64, f64, f64)> {
         self.points
             .iter()
             .filter_map(|p| {
@@ -316,7 +316,7 @@ impl Sweep {
 
     /// The smallest `x` from which on every point has an RMS error below
     /// `threshold_mm` (for settings where larger is better).
-    pub fn threshold_from_below(&self, method: Method, threshold_mm: f64) -> Option<f64> {
+    pub fn threshold_from_below(&self, method: ComparedMethod, threshold_mm: f64) -> Option<f64> {
         let mut answer = None;
         for p in self.points.iter().rev() {
             match p.summary.rms_error_mm[method.index()] {
@@ -329,7 +329,7 @@ impl Sweep {
 
     /// The largest `x` up to which every point has an RMS error below
     /// `threshold_mm` (for settings where smaller is better).
-    pub fn threshold_from_above(&self, method: Method, threshold_mm: f64) -> Option<f64> {
+    pub fn threshold_from_above(&self, method: ComparedMethod, threshold_mm: f64) -> Option<f64> {
         let mut answer = None;
         for p in &self.points {
             match p.summary.rms_error_mm[method.index()] {
@@ -366,7 +366,7 @@ pub struct SensorRow {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Condition {
     /// The method.
-    pub method: Method,
+    pub method: ComparedMethod,
     /// The threshold (mm).
     pub threshold_mm: f64,
     /// Smallest cone half-angle (degrees) from which on the error is below it.
@@ -505,7 +505,7 @@ fn table1(config: &ExperimentConfig, sensor: &SensorModel) -> Result<(Vec<Touch>
     Ok((touches, run_all(config, &setups)?))
 }
 
-fn std_world(outcomes: &[TrialOutcome], method: Method) -> Option<(Matrix3<f64>, usize)> {
+fn std_world(outcomes: &[TrialOutcome], method: ComparedMethod) -> Option<(Matrix3<f64>, usize)> {
     let errors: Vec<Vector3<f64>> = outcomes.iter().filter_map(|o| o.error_world(method)).collect();
     if errors.len() < 2 {
         return None;
@@ -847,7 +847,12 @@ fn sensor_rows(config: &ExperimentConfig) -> Result<(Vec<SensorRow>, usize)> {
 fn conditions(spread_sweep: &Sweep, samples_sweep: &Sweep, noise_sweep: &Sweep) -> Vec<Condition> {
     let mut conditions = Vec::new();
     for threshold_mm in [1.0, 0.5] {
-        for method in [Method::Paper, Method::PaperWide, Method::Lsq, Method::Robust] {
+        for method in [
+            ComparedMethod::Paper,
+            ComparedMethod::PaperWide,
+            ComparedMethod::Lsq,
+            ComparedMethod::Robust,
+        ] {
             conditions.push(Condition {
                 method,
                 threshold_mm,

@@ -43,7 +43,7 @@ pub const FORCE_FRACTION: f64 = 0.2;
 /// The localisation methods compared.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Method {
+pub enum ComparedMethod {
     /// The "traditional" known-geometry method: the line of action meets the
     /// plane of the probe's tip at its *nominal* length
     /// ([`ftloc_core::surface::Probe`]).
@@ -61,18 +61,18 @@ pub enum Method {
 }
 
 /// Every method, in table order.
-pub const METHODS: [Method; N_METHODS] = [
-    Method::Traditional,
-    Method::Paper,
-    Method::PaperWide,
-    Method::Lsq,
-    Method::Robust,
+pub const METHODS: [ComparedMethod; N_METHODS] = [
+    ComparedMethod::Traditional,
+    ComparedMethod::Paper,
+    ComparedMethod::PaperWide,
+    ComparedMethod::Lsq,
+    ComparedMethod::Robust,
 ];
 
 /// Number of methods.
 pub const N_METHODS: usize = 5;
 
-impl Method {
+impl ComparedMethod {
     /// Index in [`METHODS`].
     pub fn index(self) -> usize {
         self as usize
@@ -81,11 +81,11 @@ impl Method {
     /// Short column label.
     pub fn label(self) -> &'static str {
         match self {
-            Method::Traditional => "traditional",
-            Method::Paper => "source method",
-            Method::PaperWide => "source method, pairs N/8 apart",
-            Method::Lsq => "ftloc lsq",
-            Method::Robust => "ftloc robust (default)",
+            ComparedMethod::Traditional => "traditional",
+            ComparedMethod::Paper => "source method",
+            ComparedMethod::PaperWide => "source method, pairs N/8 apart",
+            ComparedMethod::Lsq => "ftloc lsq",
+            ComparedMethod::Robust => "ftloc robust (default)",
         }
     }
 }
@@ -124,7 +124,7 @@ pub struct TrialOutcome {
     pub baseline_samples: usize,
     /// Spread of the force directions (degrees), as `ftloc_core::lsq` measures it.
     pub spread_deg: f64,
-    /// Each method's point (indexed by [`Method::index`]); `None` when it
+    /// Each method's point (indexed by [`ComparedMethod::index`]); `None` when it
     /// gave no point (not observable, no intersection, failure).
     pub estimates: [Option<Vector3<f64>>; N_METHODS],
     /// The Cramér–Rao bound with the baseline term ([`crate::bound`]) at the
@@ -134,12 +134,12 @@ pub struct TrialOutcome {
 
 impl TrialOutcome {
     /// The error `estimate − truth` (m, sensor frame) of a method.
-    pub fn error(&self, method: Method) -> Option<Vector3<f64>> {
+    pub fn error(&self, method: ComparedMethod) -> Option<Vector3<f64>> {
         self.estimates[method.index()].map(|p| p - self.truth_point)
     }
 
     /// The error in the workpiece (world) frame.
-    pub fn error_world(&self, method: Method) -> Option<Vector3<f64>> {
+    pub fn error_world(&self, method: ComparedMethod) -> Option<Vector3<f64>> {
         self.error(method).map(|e| self.world_from_sensor * e)
     }
 
@@ -209,17 +209,18 @@ pub fn run_trial(setup: &TrialSetup) -> Result<TrialOutcome> {
     let mut estimates = [None; N_METHODS];
     if let Some(length) = setup.nominal_probe_length_m {
         let probe = Probe::new(Vector3::z(), length)?;
-        estimates[Method::Traditional.index()] = estimate_on_surface(&used, &probe)?;
+        estimates[ComparedMethod::Traditional.index()] = estimate_on_surface(&used, &probe)?;
     }
     // The source's answer is its search's winner (the source has no
     // observability rule; `paper::estimate` would withhold the point when its
     // pair covariance is large).
-    estimates[Method::Paper.index()] = paper::search(&used, &PaperConfig::new(noise))?.map(|c| c.intersection.point);
+    estimates[ComparedMethod::Paper.index()] =
+        paper::search(&used, &PaperConfig::new(noise))?.map(|c| c.intersection.point);
     let wide = PaperConfig::new(noise).with_pair_stride((used.len() / 8).max(1))?;
-    estimates[Method::PaperWide.index()] = paper::search(&used, &wide)?.map(|c| c.intersection.point);
+    estimates[ComparedMethod::PaperWide.index()] = paper::search(&used, &wide)?.map(|c| c.intersection.point);
     let lsq_estimate = lsq::estimate(&used, &lsq::LsqConfig::new(noise))?;
-    estimates[Method::Lsq.index()] = lsq_estimate.point;
-    estimates[Method::Robust.index()] = robust::estimate(&used, &RobustConfig::new(noise))?.estimate.point;
+    estimates[ComparedMethod::Lsq.index()] = lsq_estimate.point;
+    estimates[ComparedMethod::Robust.index()] = robust::estimate(&used, &RobustConfig::new(noise))?.estimate.point;
     let bound = bound_covariance(&clean_forces, &truth_point, &noise, Some(baseline.len() as f64))?;
     Ok(TrialOutcome {
         truth_point,
