@@ -227,9 +227,8 @@ impl Palette {
         // picture), else one by one.
         let mut indices = vec![0u8; ids.len()];
         for (out, block) in indices.chunks_mut(16).zip(ids.chunks(16)) {
-            let first = block[0];
-            if block.iter().fold(0, |acc, &i| acc | (i ^ first)) == 0 {
-                out.fill(lut[usize::from(first) & (MAX_COLOURS - 1)]);
+            if let Some(id) = one_colour(block) {
+                out.fill(lut[usize::from(id) & (MAX_COLOURS - 1)]);
             } else {
                 for (o, &i) in out.iter_mut().zip(block) {
                     *o = lut[usize::from(i) & (MAX_COLOURS - 1)];
@@ -238,6 +237,13 @@ impl Palette {
         }
         (colours, indices)
     }
+}
+
+/// The number of a block of pixels that are all one colour (a fold without
+/// branches, which the compiler vectorises); `None` for a mixed block.
+fn one_colour(block: &[u16]) -> Option<u16> {
+    let first = *block.first()?;
+    (block.iter().fold(0, |acc, &i| acc | (i ^ first)) == 0).then_some(first)
 }
 
 /// The pixels of a picture: colour numbers while it has at most
@@ -400,16 +406,12 @@ impl Picture {
             for y in y0..y1 {
                 let span = &mut ids[y * width + x0..y * width + x1];
                 // Sixteen pixels at a time where they are one colour.
-                let mut blocks = span.chunks_exact(16);
-                for block in &mut blocks {
-                    let first = block[0];
-                    if block.iter().fold(0, |acc, &i| acc | (i ^ first)) == 0 {
-                        palette.recount(first, id, 16);
-                    } else {
-                        block.iter().for_each(|&old| palette.recount(old, id, 1));
+                for block in span.chunks(16) {
+                    match one_colour(block) {
+                        Some(old) => palette.recount(old, id, block.len() as u32),
+                        None => block.iter().for_each(|&old| palette.recount(old, id, 1)),
                     }
                 }
-                blocks.remainder().iter().for_each(|&old| palette.recount(old, id, 1));
                 span.fill(id);
             }
             return;
