@@ -15,7 +15,7 @@ use ftloc_core::payload::Payload;
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator};
 use ftloc_core::{NoiseModel, Sample, Wrench};
 use ftloc_io::contact_json::ContactJson;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Point3, Vector3};
 use serde_json::json;
 
 use crate::exit::RuntimeFailure;
@@ -352,7 +352,7 @@ pub struct ViewState {
     /// Whether a contact is open.
     pub in_contact: bool,
     /// The running estimate of the open contact's point (m).
-    pub running_point: Option<Vector3<f64>>,
+    pub running_point: Option<Point3<f64>>,
     /// Its 1-sigma uncertainty (m).
     pub running_std: Option<Vector3<f64>>,
     /// Its covariance (m²; published by `ftloc ros2`).
@@ -369,9 +369,9 @@ impl ViewState {
             t,
             force_n: (force - est.baseline().force).norm(),
             in_contact: est.in_contact(),
-            running_point: current.and_then(|e| e.point),
+            running_point: current.and_then(|e| e.point()),
             running_std: current.and_then(|e| e.std_m()),
-            running_covariance: current.and_then(|e| e.covariance),
+            running_covariance: current.and_then(|e| e.covariance()),
             contacts,
         }
     }

@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use ftloc_core::{NoiseModel, Wrench, lsq, paper, robust};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 /// Deterministic SplitMix64 + Box–Muller: the data are the same on every run.
 struct Rng(u64);
@@ -39,7 +39,7 @@ const TORQUE_STD_NM: f64 = 0.002;
 /// 3–10 N sweeping a 25° cone; `outlier_share` of them replaced by random wrenches.
 fn collision(n: usize, outlier_share: f64, seed: u64) -> Vec<Wrench> {
     let mut rng = Rng(seed);
-    let p = Vector3::new(0.02, -0.01, 0.15);
+    let p = Point3::new(0.02, -0.01, 0.15);
     (0..n)
         .map(|i| {
             if (i as f64 + 0.5) / n as f64 * 10.0 % 1.0 < outlier_share {
@@ -49,7 +49,10 @@ fn collision(n: usize, outlier_share: f64, seed: u64) -> Vec<Wrench> {
             let tilt = 25f64.to_radians() * (0.3 + 0.7 * rng.uniform());
             let dir = Vector3::new(tilt.sin() * phase.cos(), tilt.sin() * phase.sin(), -tilt.cos());
             let f = dir * (3.0 + 7.0 * rng.uniform());
-            Wrench::new(f + rng.vector(FORCE_STD_N), p.cross(&f) + rng.vector(TORQUE_STD_NM))
+            Wrench::new(
+                f + rng.vector(FORCE_STD_N),
+                p.coords.cross(&f) + rng.vector(TORQUE_STD_NM),
+            )
         })
         .collect()
 }

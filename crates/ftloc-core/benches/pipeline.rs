@@ -18,7 +18,7 @@ use ftloc_core::Sample;
 use ftloc_core::events::{EventConfig, EventDetector};
 use ftloc_core::pipeline::{ContactLocator, LocateConfig, Method};
 use ftloc_core::preprocess::LowPass;
-use nalgebra::Vector3;
+use nalgebra::Point3;
 use pipeline_common::{Contact, LogBuilder, Sensor};
 
 fn log(duration_secs: f64) -> Vec<Sample> {
@@ -26,7 +26,7 @@ fn log(duration_secs: f64) -> Vec<Sample> {
     let mut t = 1.0;
     let mut k = 0;
     while t + 0.6 < duration_secs {
-        let p = Vector3::new(
+        let p = Point3::new(
             0.01 * ((k % 5) as f64 - 2.0),
             0.005 * (k % 3) as f64,
             0.12 + 0.01 * (k % 4) as f64,

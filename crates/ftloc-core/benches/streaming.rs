@@ -19,7 +19,7 @@ use std::time::Instant;
 use ftloc_core::lsq::{self, LsqConfig};
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator, point_error_m};
 use ftloc_core::{Wrench, WrenchMoments};
-use nalgebra::Vector3;
+use nalgebra::Point3;
 use streaming_support::{ContactSpec, noise, stream};
 
 const RATE_HZ: f64 = 1000.0;
@@ -54,7 +54,7 @@ fn latency(quick: bool) {
     let repeats = if quick { 1 } else { 40 };
     let specs: Vec<ContactSpec> = (0..25)
         .map(|i| {
-            let p = Vector3::new(0.01 * ((i % 5) as f64 - 2.0), 0.005 * (i % 3) as f64, 0.15);
+            let p = Point3::new(0.01 * ((i % 5) as f64 - 2.0), 0.005 * (i % 3) as f64, 0.15);
             ContactSpec::fixed(0.2 + 0.8 * i as f64, p, 20.0)
         })
         .collect();
@@ -109,7 +109,7 @@ fn latency(quick: bool) {
 }
 
 fn solve_alone(quick: bool) {
-    let spec = ContactSpec::fixed(0.3, Vector3::new(0.01, -0.02, 0.15), 20.0);
+    let spec = ContactSpec::fixed(0.3, Point3::new(0.01, -0.02, 0.15), 20.0);
     let samples = stream(&[spec], 1.0, RATE_HZ, 7);
     let baseline = samples[0].wrench;
     let end = spec.start_secs + spec.duration_secs;
@@ -146,7 +146,7 @@ fn delay_to_1mm(quick: bool) {
     println!("  cone_deg  final_spread_deg  onset_after_start  first_within_1mm  (samples since true start)");
     let seeds = if quick { 3 } else { 25 };
     for cone_deg in [2.0, 5.0, 10.0, 20.0, 30.0, 45.0] {
-        let spec = ContactSpec::fixed(0.3, Vector3::new(0.01, -0.02, 0.15), cone_deg);
+        let spec = ContactSpec::fixed(0.3, Point3::new(0.01, -0.02, 0.15), cone_deg);
         let config = StreamingConfig::new(noise()).with_solve_every(1).unwrap();
         let start = (spec.start_secs * RATE_HZ) as usize;
         let mut onsets = Vec::new();

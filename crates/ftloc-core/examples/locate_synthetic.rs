@@ -3,7 +3,7 @@
 #[path = "../tests/pipeline_common/mod.rs"]
 mod pipeline_common;
 use ftloc_core::pipeline::{ContactLocator, LocateConfig, Method};
-use nalgebra::Vector3;
+use nalgebra::Point3;
 use pipeline_common::{Contact, LogBuilder, Sensor};
 fn main() {
     let method = match std::env::args().nth(1).as_deref() {
@@ -15,7 +15,7 @@ fn main() {
     let mut t = 1.0;
     let mut k = 0;
     while t + 0.6 < secs {
-        let p = Vector3::new(
+        let p = Point3::new(
             0.01 * ((k % 5) as f64 - 2.0),
             0.005 * (k % 3) as f64,
             0.12 + 0.01 * (k % 4) as f64,

@@ -1,20 +1,48 @@
 //! The result every estimator returns: a point with its covariance, or the
 //! honest statement that the data fix only a line.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Point3, Vector3};
 
 use crate::line::LineOfAction;
 
+/// A contact point the data fix, with its covariance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointFix {
+    /// The contact point (m), in the frame of the input wrenches.
+    pub point: Point3<f64>,
+    /// The point's 3×3 covariance (m²) under the noise model.
+    pub covariance: Matrix3<f64>,
+}
+
+impl PointFix {
+    /// One-sigma standard deviations (m) of the point along the frame axes.
+    pub fn std_m(&self) -> Vector3<f64> {
+        let c = &self.covariance;
+        Vector3::new(c[(0, 0)], c[(1, 1)], c[(2, 2)]).map(|v| v.max(0.0).sqrt())
+    }
+
+    /// Normalised estimation error squared `(p̂ - p)ᵀ Σ⁻¹ (p̂ - p)` against a
+    /// known truth; follows χ²(3) when the covariance is honest. `None` when
+    /// the covariance is singular.
+    pub fn nees(&self, truth: &Point3<f64>) -> Option<f64> {
+        let e = self.point - truth;
+        let inv = self.covariance.try_inverse()?;
+        Some(e.dot(&(inv * e)))
+    }
+}
+
 /// A contact location estimate, in the frame of the input wrenches.
+///
+/// The point and its covariance come together or not at all: [`Self::fix`]
+/// is `None` exactly when the data cannot fix the point (force directions
+/// too close to parallel, or a point too uncertain to report; see
+/// [`crate::lsq::Observability`]). The line of action is known in any case.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
-    /// The contact point (m), or `None` when the data cannot fix it
-    /// (force directions too close to parallel): see
-    /// [`Diagnostics::observable`].
-    pub point: Option<Vector3<f64>>,
-    /// The estimate's 3×3 covariance (m²) under the noise model, `None`
-    /// exactly when `point` is.
-    pub covariance: Option<Matrix3<f64>>,
+    /// The point and its covariance (the latter includes the baselines'
+    /// uncertainty where a pipeline adds it), or `None` when the data fix
+    /// only [`Self::line`].
+    pub fix: Option<PointFix>,
     /// The line of action the data fix in any case: its direction is the
     /// principal force direction, its point the one nearest the origin.
     pub line: LineOfAction,
@@ -23,19 +51,29 @@ pub struct Estimate {
 }
 
 impl Estimate {
-    /// One-sigma standard deviations (m) of the point along the frame axes.
-    pub fn std_m(&self) -> Option<Vector3<f64>> {
-        self.covariance
-            .map(|c| Vector3::new(c[(0, 0)], c[(1, 1)], c[(2, 2)]).map(|v| v.max(0.0).sqrt()))
+    /// Whether the data fix the point ([`Self::fix`] is `Some`).
+    pub fn observable(&self) -> bool {
+        self.fix.is_some()
     }
 
-    /// Normalised estimation error squared `(p̂ - p)ᵀ Σ⁻¹ (p̂ - p)` against a
-    /// known truth; follows χ²(3) when the covariance is honest.
-    pub fn nees(&self, truth: &Vector3<f64>) -> Option<f64> {
-        let (p, c) = (self.point?, self.covariance?);
-        let e = p - truth;
-        let inv = c.try_inverse()?;
-        Some(e.dot(&(inv * e)))
+    /// The contact point (m), if the data fix it.
+    pub fn point(&self) -> Option<Point3<f64>> {
+        self.fix.map(|f| f.point)
+    }
+
+    /// The point's covariance (m²), if the data fix the point.
+    pub fn covariance(&self) -> Option<Matrix3<f64>> {
+        self.fix.map(|f| f.covariance)
+    }
+
+    /// One-sigma standard deviations (m) of the point along the frame axes.
+    pub fn std_m(&self) -> Option<Vector3<f64>> {
+        self.fix.map(|f| f.std_m())
+    }
+
+    /// [`PointFix::nees`] of the fix, if any.
+    pub fn nees(&self, truth: &Point3<f64>) -> Option<f64> {
+        self.fix?.nees(truth)
     }
 }
 
@@ -44,8 +82,6 @@ impl Estimate {
 pub struct Diagnostics {
     /// Number of samples used.
     pub samples: usize,
-    /// Whether the point is determined (see [`crate::lsq::Observability`]).
-    pub observable: bool,
     /// Spread of the force directions (degrees): `2 asin √(λ₃/λ₁)` of the
     /// (noise-corrected) matrix `Σ (|f|² I - f fᵀ)`; for two equal forces it
     /// is exactly the angle between them, for parallel forces 0.

@@ -23,15 +23,15 @@
 //!
 //! ```
 //! use ftloc_core::{Wrench, NoiseModel, lsq};
-//! use nalgebra::Vector3;
+//! use nalgebra::{Point3, Vector3};
 //!
-//! let contact = Vector3::new(0.01, -0.02, 0.15);
+//! let contact = Point3::new(0.01, -0.02, 0.15);
 //! let forces = [Vector3::new(0.0, 0.0, -5.0), Vector3::new(2.0, 0.0, -5.0), Vector3::new(0.0, 2.0, -5.0)];
 //! let wrenches: Vec<Wrench> = forces.iter().map(|f| Wrench::from_point_force(&contact, f)).collect();
 //! let config = lsq::LsqConfig::new(NoiseModel::isotropic(0.01, 0.001)?);
 //! let estimate = lsq::estimate(&wrenches, &config)?;
-//! let point = estimate.point.expect("three non-parallel forces fix the point");
-//! assert!((point - contact).norm() < 1e-3);
+//! let fix = estimate.fix.expect("three non-parallel forces fix the point");
+//! assert!((fix.point - contact).norm() < 1e-3);
 //! # Ok::<(), ftloc_core::CoreError>(())
 //! ```
 //!
@@ -74,7 +74,7 @@ pub mod wrench;
 
 pub use contact::{ContactFlag, ContactFlags, ContactResult, MeanWrench};
 pub use error::{CoreError, Result};
-pub use estimate::{Diagnostics, Estimate};
+pub use estimate::{Diagnostics, Estimate, PointFix};
 pub use events::{DetectorStatus, EventConfig, EventDetector, Segmenter};
 pub use line::{ClosestPoints, LineOfAction, closest_points};
 pub use moments::WrenchMoments;

@@ -12,7 +12,7 @@
 //! plus a couple `h f` about it. Every point `a + s u` satisfies
 //! `m - h f = (a + s u) × f`, so a point contact can lie anywhere on the line.
 
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 use crate::error::{CoreError, Result};
 use crate::wrench::Wrench;
@@ -24,7 +24,7 @@ pub const MIN_FORCE_N: f64 = 1e-9;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LineOfAction {
     /// The line's point nearest the frame's origin, in metres.
-    pub point: Vector3<f64>,
+    pub point: Point3<f64>,
     /// Unit direction, the direction of the force.
     pub direction: Vector3<f64>,
     /// Pitch `f·m/|f|²` in metres: the torque about the line per unit force.
@@ -50,24 +50,24 @@ impl LineOfAction {
             });
         }
         Ok(Self {
-            point: wrench.force.cross(&wrench.torque) / f2,
+            point: Point3::from(wrench.force.cross(&wrench.torque) / f2),
             direction: wrench.force / f,
             pitch_m: wrench.force.dot(&wrench.torque) / f2,
         })
     }
 
     /// The point of the line at signed distance `s` (m) from [`Self::point`].
-    pub fn at(&self, s: f64) -> Vector3<f64> {
+    pub fn at(&self, s: f64) -> Point3<f64> {
         self.point + self.direction * s
     }
 
     /// Distance (m) from `p` to the line.
-    pub fn distance_to(&self, p: &Vector3<f64>) -> f64 {
+    pub fn distance_to(&self, p: &Point3<f64>) -> f64 {
         (p - self.point).cross(&self.direction).norm()
     }
 
     /// The point of the line nearest to `p`.
-    pub fn project(&self, p: &Vector3<f64>) -> Vector3<f64> {
+    pub fn project(&self, p: &Point3<f64>) -> Point3<f64> {
         self.at((p - self.point).dot(&self.direction))
     }
 }
@@ -76,9 +76,9 @@ impl LineOfAction {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClosestPoints {
     /// The point on the first line nearest the second.
-    pub on_first: Vector3<f64>,
+    pub on_first: Point3<f64>,
     /// The point on the second line nearest the first.
-    pub on_second: Vector3<f64>,
+    pub on_second: Point3<f64>,
     /// Their distance (m).
     pub distance_m: f64,
     /// The angle between the two directions, radians in `[0, π/2]`.
@@ -87,8 +87,8 @@ pub struct ClosestPoints {
 
 impl ClosestPoints {
     /// The midpoint of the two closest points.
-    pub fn midpoint(&self) -> Vector3<f64> {
-        0.5 * (self.on_first + self.on_second)
+    pub fn midpoint(&self) -> Point3<f64> {
+        Point3::from(0.5 * (self.on_first.coords + self.on_second.coords))
     }
 }
 
@@ -130,12 +130,12 @@ mod tests {
 
     #[test]
     fn line_of_action_passes_through_the_contact() {
-        let p = Vector3::new(0.02, -0.01, 0.12);
+        let p = Point3::new(0.02, -0.01, 0.12);
         let f = Vector3::new(-3.0, 1.0, -8.0);
         let line = LineOfAction::from_wrench(&Wrench::from_point_force(&p, &f)).unwrap();
         assert!(line.distance_to(&p) < 1e-12);
         assert!(line.pitch_m.abs() < 1e-12);
-        assert!(line.point.dot(&line.direction).abs() < 1e-12);
+        assert!(line.point.coords.dot(&line.direction).abs() < 1e-12);
         assert_relative_eq!(line.direction, f.normalize(), epsilon = 1e-15);
     }
 
@@ -143,10 +143,10 @@ mod tests {
     fn distance_projection_and_pitch_of_a_known_line() {
         // A wrench with a couple h f about its line: the line still passes
         // through p, and the pitch is h.
-        let p = Vector3::new(0.02, -0.01, 0.12);
+        let p = Point3::new(0.02, -0.01, 0.12);
         let f = Vector3::new(0.0, 3.0, 4.0); // |f| = 5, u = (0, 0.6, 0.8)
         let h = 0.01;
-        let wrench = Wrench::new(f, p.cross(&f) + h * f);
+        let wrench = Wrench::new(f, p.coords.cross(&f) + h * f);
         let line = LineOfAction::from_wrench(&wrench).unwrap();
         assert_relative_eq!(line.pitch_m, h, epsilon = 1e-15);
         assert!(line.distance_to(&p) < 1e-12);
@@ -157,7 +157,7 @@ mod tests {
         assert_relative_eq!(line.project(&q), p + 0.3 * u, epsilon = 1e-14);
         assert_relative_eq!(line.at(0.3), line.point + 0.3 * u, epsilon = 1e-15);
         // Reversing the force reverses the direction, not the line or its pitch.
-        let reversed = LineOfAction::from_wrench(&Wrench::new(-f, -(p.cross(&f) + h * f))).unwrap();
+        let reversed = LineOfAction::from_wrench(&Wrench::new(-f, -(p.coords.cross(&f) + h * f))).unwrap();
         assert_relative_eq!(reversed.direction, -u, epsilon = 1e-15);
         assert_relative_eq!(reversed.point, line.point, epsilon = 1e-15);
         assert_relative_eq!(reversed.pitch_m, h, epsilon = 1e-15);
@@ -170,30 +170,30 @@ mod tests {
         // and (0.3, 0, 0.2): both feet away from the lines' given points.
         let u2 = Vector3::new(60f64.to_radians().cos(), 60f64.to_radians().sin(), 0.0);
         let l1 = LineOfAction {
-            point: Vector3::new(-0.2, 0.0, 0.0),
+            point: Point3::new(-0.2, 0.0, 0.0),
             direction: Vector3::x(),
             pitch_m: 0.0,
         };
         let l2 = LineOfAction {
-            point: Vector3::new(0.3, 0.0, 0.2) + 0.7 * u2,
+            point: Point3::new(0.3, 0.0, 0.2) + 0.7 * u2,
             direction: u2,
             pitch_m: 0.0,
         };
         let c = closest_points(&l1, &l2, 0.0).unwrap();
-        assert_relative_eq!(c.on_first, Vector3::new(0.3, 0.0, 0.0), epsilon = 1e-14);
-        assert_relative_eq!(c.on_second, Vector3::new(0.3, 0.0, 0.2), epsilon = 1e-14);
+        assert_relative_eq!(c.on_first, Point3::new(0.3, 0.0, 0.0), epsilon = 1e-14);
+        assert_relative_eq!(c.on_second, Point3::new(0.3, 0.0, 0.2), epsilon = 1e-14);
         assert_relative_eq!(c.distance_m, 0.2, epsilon = 1e-14);
         assert_relative_eq!(c.angle_rad, 60f64.to_radians(), epsilon = 1e-14);
         // A line given by any point of it (not the foot nearest the origin)
         // projects the same way.
         let vertical = LineOfAction {
-            point: Vector3::new(0.1, 0.2, 0.3),
+            point: Point3::new(0.1, 0.2, 0.3),
             direction: Vector3::z(),
             pitch_m: 0.0,
         };
         assert_relative_eq!(
-            vertical.project(&Vector3::new(0.5, 0.2, 0.9)),
-            Vector3::new(0.1, 0.2, 0.9),
+            vertical.project(&Point3::new(0.5, 0.2, 0.9)),
+            Point3::new(0.1, 0.2, 0.9),
             epsilon = 1e-15
         );
     }
@@ -201,12 +201,12 @@ mod tests {
     #[test]
     fn the_angle_and_the_parallel_threshold() {
         let x = LineOfAction {
-            point: Vector3::zeros(),
+            point: Point3::origin(),
             direction: Vector3::x(),
             pitch_m: 0.0,
         };
         let tilted = |deg: f64| LineOfAction {
-            point: Vector3::new(0.0, 0.0, 0.1),
+            point: Point3::new(0.0, 0.0, 0.1),
             direction: Vector3::new(deg.to_radians().cos(), deg.to_radians().sin(), 0.0),
             pitch_m: 0.0,
         };
@@ -245,7 +245,7 @@ mod tests {
 
     #[test]
     fn two_lines_through_one_point_meet_there() {
-        let p = Vector3::new(0.1, 0.2, -0.3);
+        let p = Point3::new(0.1, 0.2, -0.3);
         let l1 = LineOfAction::from_wrench(&Wrench::from_point_force(&p, &Vector3::new(1.0, 0.0, 0.2))).unwrap();
         let l2 = LineOfAction::from_wrench(&Wrench::from_point_force(&p, &Vector3::new(0.1, 1.0, -0.5))).unwrap();
         let c = closest_points(&l1, &l2, 0.0).unwrap();
@@ -257,18 +257,18 @@ mod tests {
     fn skew_lines_give_the_common_perpendicular() {
         // x-axis and the line {z = 1, parallel to y}.
         let l1 = LineOfAction {
-            point: Vector3::zeros(),
+            point: Point3::origin(),
             direction: Vector3::x(),
             pitch_m: 0.0,
         };
         let l2 = LineOfAction {
-            point: Vector3::new(0.5, 0.0, 1.0),
+            point: Point3::new(0.5, 0.0, 1.0),
             direction: Vector3::y(),
             pitch_m: 0.0,
         };
         let c = closest_points(&l1, &l2, 0.0).unwrap();
-        assert_relative_eq!(c.on_first, Vector3::new(0.5, 0.0, 0.0), epsilon = 1e-15);
-        assert_relative_eq!(c.on_second, Vector3::new(0.5, 0.0, 1.0), epsilon = 1e-15);
+        assert_relative_eq!(c.on_first, Point3::new(0.5, 0.0, 0.0), epsilon = 1e-15);
+        assert_relative_eq!(c.on_second, Point3::new(0.5, 0.0, 1.0), epsilon = 1e-15);
         assert_relative_eq!(c.distance_m, 1.0, epsilon = 1e-15);
         let parallel = LineOfAction {
             direction: -Vector3::x(),

@@ -43,10 +43,10 @@
 //! * Y. Karayiannidis et al., "Online contact point estimation for uncalibrated
 //!   tool use", ICRA 2014.
 
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{Matrix3, Point3, SymmetricEigen, Vector3};
 
 use crate::error::{CoreError, Result};
-use crate::estimate::{Diagnostics, Estimate};
+use crate::estimate::{Diagnostics, Estimate, PointFix};
 use crate::line::LineOfAction;
 use crate::moments::WrenchMoments;
 use crate::noise::NoiseModel;
@@ -168,10 +168,10 @@ pub fn solve(moments: &WrenchMoments, config: &LsqConfig) -> Result<Estimate> {
 pub fn solve_warm(
     moments: &WrenchMoments,
     config: &LsqConfig,
-    start_point: &Vector3<f64>,
+    start_point: &Point3<f64>,
     step_tolerance_sigma: f64,
 ) -> Result<Estimate> {
-    solve_impl(moments, config, Some((*start_point, step_tolerance_sigma))).map(|(e, _)| e)
+    solve_impl(moments, config, Some((start_point.coords, step_tolerance_sigma))).map(|(e, _)| e)
 }
 
 /// [`solve_warm`] that also returns `W = Σr(p)⁻¹` at the estimate's point
@@ -179,10 +179,10 @@ pub fn solve_warm(
 pub(crate) fn solve_warm_weighted(
     moments: &WrenchMoments,
     config: &LsqConfig,
-    start_point: Option<&Vector3<f64>>,
+    start_point: Option<&Point3<f64>>,
     step_tolerance_sigma: f64,
 ) -> Result<(Estimate, Matrix3<f64>)> {
-    solve_impl(moments, config, start_point.map(|p| (*p, step_tolerance_sigma)))
+    solve_impl(moments, config, start_point.map(|p| (p.coords, step_tolerance_sigma)))
 }
 
 fn solve_impl(
@@ -191,29 +191,121 @@ fn solve_impl(
     warm: Option<(Vector3<f64>, f64)>,
 ) -> Result<(Estimate, Matrix3<f64>)> {
     config.validate()?;
-    if moments.count() < 2 || moments.weight_sum().is_nan() || moments.weight_sum() <= 0.0 {
-        return Err(CoreError::TooFewSamples {
-            needed: 2,
-            got: moments.count(),
-        });
-    }
-    let s = moments.second_moment();
-    if !s.iter().all(|x| x.is_finite()) {
-        return Err(CoreError::NonFinite { what: "wrench sums" });
-    }
-    let n_w = moments.weight_sum();
-    let sff: Matrix3<f64> = s.fixed_view::<3, 3>(0, 0).into_owned();
-    let sfm: Matrix3<f64> = s.fixed_view::<3, 3>(0, 3).into_owned();
-    let smm: Matrix3<f64> = s.fixed_view::<3, 3>(3, 3).into_owned();
-    let noise = NoiseBlocks::new(&config.noise);
-    let eiv = if config.bias_correction { n_w } else { 0.0 };
-    // Noise-corrected moments: H and g are linear in these.
-    let a = sff - eiv * noise.force;
-    let b = sfm - eiv * noise.cross;
+    let m = CorrectedMoments::new(moments, config)?;
+    // The geometric matrix tr(A) I - A is also the normal matrix for W = I.
+    let mut geometric = NormalSystem::unweighted(&m.a, &m.b);
+    let (spread_deg, direction) = force_geometry(&mut geometric, moments);
+    let spread_ok = spread_deg >= config.observability.min_spread_deg;
+    let warm = warm.filter(|(start, _)| start.iter().all(|x| x.is_finite()) && config.gls_iterations > 0);
+    let (mut system, point) = if spread_ok {
+        gls_passes(&m, geometric, warm, config.gls_iterations)
+    } else {
+        let mut system = geometric;
+        let point = system.solve_full();
+        (system, point)
+    };
+    let geometry_ok = spread_ok && point.is_some();
+    let (min_information, weakest_direction) = system.weakest();
+    let weakest_std_m = if min_information > 0.0 {
+        min_information.sqrt().recip()
+    } else {
+        f64::INFINITY
+    };
+    let observable = geometry_ok && weakest_std_m <= config.observability.max_std_m;
 
-    // Geometry of the force directions: spread and principal direction. The
-    // geometric matrix tr(A) I - A is also the normal matrix for W = I.
-    let mut geometric = NormalSystem::unweighted(&a, &b);
+    // The point and its covariance together: `inverse` succeeds whenever
+    // the observability test above passed (the same eigenvalue floor).
+    let fix = if observable { point.zip(system.inverse()) } else { None };
+    let on_line = if let Some((p, _)) = fix {
+        p
+    } else {
+        // Only the line: the least-squares point with the weak direction left out.
+        geometric.solve_without(&direction)
+    };
+    let (rss, chi_square, chi_weight) = residual_figures(&m, &on_line);
+    let mean_pitch_m = if m.sff.trace() > 0.0 {
+        m.sfm.trace() / m.sff.trace()
+    } else {
+        0.0
+    };
+    let line = LineOfAction {
+        point: Point3::from(on_line - direction * on_line.dot(&direction)),
+        direction,
+        pitch_m: mean_pitch_m,
+    };
+    Ok((
+        Estimate {
+            fix: fix.map(|(p, covariance)| PointFix {
+                point: Point3::from(p),
+                covariance,
+            }),
+            line,
+            diagnostics: Diagnostics {
+                samples: moments.count(),
+                spread_deg,
+                min_information,
+                weakest_std_m,
+                weakest_direction,
+                residual_rms_nm: (rss.max(0.0) / m.n_w).sqrt(),
+                chi_square,
+                dof: (3.0 * m.n_w - 3.0).max(0.0),
+                mean_pitch_m,
+            },
+        },
+        chi_weight,
+    ))
+}
+
+/// The blocks of the second moment `S = Σ ωᵢ wᵢ wᵢᵀ` and their
+/// noise-corrected versions `A = Sff - n_w Σf`, `B = Sfm - n_w Σfm`
+/// (`n_w = Σ ωᵢ`; no correction without `bias_correction`): `H` and `g`
+/// are linear in `A` and `B`.
+struct CorrectedMoments {
+    n_w: f64,
+    sff: Matrix3<f64>,
+    sfm: Matrix3<f64>,
+    smm: Matrix3<f64>,
+    a: Matrix3<f64>,
+    b: Matrix3<f64>,
+    noise: NoiseBlocks,
+}
+
+impl CorrectedMoments {
+    /// # Errors
+    /// Fewer than 2 samples or no positive weight; non-finite sums.
+    fn new(moments: &WrenchMoments, config: &LsqConfig) -> Result<Self> {
+        if moments.count() < 2 || moments.weight_sum().is_nan() || moments.weight_sum() <= 0.0 {
+            return Err(CoreError::TooFewSamples {
+                needed: 2,
+                got: moments.count(),
+            });
+        }
+        let s = moments.second_moment();
+        if !s.iter().all(|x| x.is_finite()) {
+            return Err(CoreError::NonFinite { what: "wrench sums" });
+        }
+        let n_w = moments.weight_sum();
+        let sff: Matrix3<f64> = s.fixed_view::<3, 3>(0, 0).into_owned();
+        let sfm: Matrix3<f64> = s.fixed_view::<3, 3>(0, 3).into_owned();
+        let smm: Matrix3<f64> = s.fixed_view::<3, 3>(3, 3).into_owned();
+        let noise = NoiseBlocks::new(&config.noise);
+        let eiv = if config.bias_correction { n_w } else { 0.0 };
+        Ok(Self {
+            n_w,
+            a: sff - eiv * noise.force,
+            b: sfm - eiv * noise.cross,
+            sff,
+            sfm,
+            smm,
+            noise,
+        })
+    }
+}
+
+/// Spread of the force directions (degrees, `2 asin √(λ₁/λ₃)` of the
+/// geometric matrix) and the principal direction (its eigenvector of the
+/// smallest eigenvalue, turned along the force sum).
+fn force_geometry(geometric: &mut NormalSystem, moments: &WrenchMoments) -> (f64, Vector3<f64>) {
     let geo_eigen = geometric.eigen();
     let lambda = &geo_eigen.values;
     let lambda_max = lambda[2];
@@ -227,107 +319,73 @@ fn solve_impl(
     if direction.dot(&moments.force_sum()) < 0.0 {
         direction = -direction;
     }
+    (spread_deg, direction)
+}
 
-    // First pass W = I (not needed with a warm start), then GLS passes
-    // W = Σr(p)⁻¹.
-    let warm = warm.filter(|(start, _)| start.iter().all(|x| x.is_finite()) && config.gls_iterations > 0);
+/// The point: a first pass with `W = I` (skipped with a warm start), then up
+/// to `passes` GLS passes with `W = Σr(p)⁻¹` at the previous point, until a
+/// pass moves it by less than 1e-13 m (or, warm, by less than the start's
+/// tolerance in standard deviations). Returns the last system solved and
+/// its point (`None` when no pass fixes one; a warm start that solves no
+/// weighted pass falls back to the unweighted point).
+fn gls_passes(
+    m: &CorrectedMoments,
+    geometric: NormalSystem,
+    warm: Option<(Vector3<f64>, f64)>,
+    passes: usize,
+) -> (NormalSystem, Option<Vector3<f64>>) {
     let mut system = geometric;
-    let spread_ok = spread_deg >= config.observability.min_spread_deg;
-    let mut point = if warm.is_some() && spread_ok {
-        None
-    } else {
-        system.solve_full()
-    };
-    let mut geometry_ok = spread_ok && (warm.is_some() || point.is_some());
-    if geometry_ok {
-        // The point the next pass weighs with.
-        let (mut weighing, passes, step_tolerance) = match warm {
-            Some((start, tolerance)) => (Some(start), config.gls_iterations, Some(tolerance)),
-            None => (point, config.gls_iterations, None),
-        };
-        for _ in 0..passes {
-            let Some(p) = weighing else { break };
-            let Some(weight) = symmetric_inverse(&noise.residual_covariance(&p)) else {
-                break;
-            };
-            system = NormalSystem::build(&a, &b, &weight);
-            let next = system.solve_full();
-            let converged = match (next, weighing, step_tolerance) {
-                (Some(x), Some(y), Some(tolerance)) => {
-                    let d = x - y;
-                    d.dot(&(system.h * d)) < tolerance * tolerance
-                }
-                (Some(x), Some(y), None) => (x - y).norm() < 1e-13,
-                _ => false,
-            };
-            point = next;
-            weighing = next;
-            if point.is_none() || converged {
-                break;
-            }
-        }
-        if point.is_none() && warm.is_some() {
-            // No weighted pass solved: the unweighted point, as without a
-            // warm start.
-            system = geometric;
-            point = system.solve_full();
-        }
-        geometry_ok = point.is_some();
+    let mut point = if warm.is_some() { None } else { system.solve_full() };
+    if warm.is_none() && point.is_none() {
+        return (system, None);
     }
-    let (min_information, weakest_direction) = system.weakest();
-    let weakest_std_m = if min_information > 0.0 {
-        min_information.sqrt().recip()
-    } else {
-        f64::INFINITY
+    // The point the next pass weighs with.
+    let (mut weighing, step_tolerance) = match warm {
+        Some((start, tolerance)) => (Some(start), Some(tolerance)),
+        None => (point, None),
     };
-    let observable = geometry_ok && weakest_std_m <= config.observability.max_std_m;
+    for _ in 0..passes {
+        let Some(p) = weighing else { break };
+        let Some(weight) = symmetric_inverse(&m.noise.residual_covariance(&p)) else {
+            break;
+        };
+        system = NormalSystem::build(&m.a, &m.b, &weight);
+        let next = system.solve_full();
+        let converged = match (next, weighing, step_tolerance) {
+            (Some(x), Some(y), Some(tolerance)) => {
+                let d = x - y;
+                d.dot(&(system.h * d)) < tolerance * tolerance
+            }
+            (Some(x), Some(y), None) => (x - y).norm() < 1e-13,
+            _ => false,
+        };
+        point = next;
+        weighing = next;
+        if point.is_none() || converged {
+            break;
+        }
+    }
+    if point.is_none() && warm.is_some() {
+        // No weighted pass solved: the unweighted point, as without a
+        // warm start.
+        system = geometric;
+        point = system.solve_full();
+    }
+    (system, point)
+}
 
-    let (point, covariance, on_line) = if observable {
-        let p = point.unwrap_or_default();
-        (Some(p), system.inverse(), p)
-    } else {
-        // Only the line: the least-squares point with the weak direction left out.
-        (None, None, geometric.solve_without(&direction))
-    };
-
-    // Σ rᵢ rᵢᵀ = B S Bᵀ at the point, B = [-[p]×, I]:
-    // [p]× Sff [p]×ᵀ - ([p]× Sfm + ([p]× Sfm)ᵀ) + Smm.
-    let pm = skew(&on_line) * sfm;
-    let residual_sum = normal_matrix(&sff, &(on_line * on_line.transpose())) - (pm + pm.transpose()) + smm;
+/// The residual figures at `on_line`: `Σ |rᵢ|²`, the chi-square
+/// `tr(W Σ rᵢ rᵢᵀ)` and `W = Σr⁻¹` there (zero when it cannot be inverted).
+/// `Σ rᵢ rᵢᵀ = B S Bᵀ` with `B = [-[p]×, I]`:
+/// `[p]× Sff [p]×ᵀ - ([p]× Sfm + ([p]× Sfm)ᵀ) + Smm`.
+fn residual_figures(m: &CorrectedMoments, on_line: &Vector3<f64>) -> (f64, f64, Matrix3<f64>) {
+    let pm = skew(on_line) * m.sfm;
+    let residual_sum = normal_matrix(&m.sff, &(on_line * on_line.transpose())) - (pm + pm.transpose()) + m.smm;
     let rss = residual_sum.trace();
-    let chi_weight = symmetric_inverse(&noise.residual_covariance(&on_line)).unwrap_or_else(Matrix3::zeros);
+    let chi_weight = symmetric_inverse(&m.noise.residual_covariance(on_line)).unwrap_or_else(Matrix3::zeros);
     // tr(W R) for symmetric W and R.
     let chi_square = chi_weight.dot(&residual_sum);
-    let mean_pitch_m = if sff.trace() > 0.0 {
-        sfm.trace() / sff.trace()
-    } else {
-        0.0
-    };
-    let line = LineOfAction {
-        point: on_line - direction * on_line.dot(&direction),
-        direction,
-        pitch_m: mean_pitch_m,
-    };
-    Ok((
-        Estimate {
-            point,
-            covariance,
-            line,
-            diagnostics: Diagnostics {
-                samples: moments.count(),
-                observable,
-                spread_deg,
-                min_information,
-                weakest_std_m,
-                weakest_direction,
-                residual_rms_nm: (rss.max(0.0) / n_w).sqrt(),
-                chi_square,
-                dof: (3.0 * n_w - 3.0).max(0.0),
-                mean_pitch_m,
-            },
-        },
-        chi_weight,
-    ))
+    (rss, chi_square, chi_weight)
 }
 
 /// The covariance (m²) that the noise of a baseline, averaged over
@@ -344,7 +402,7 @@ fn solve_impl(
 /// `force_sum` is `Σ ωᵢ fᵢ` (N). `None` when `n_b` is not positive, `Σr`
 /// cannot be inverted, or the result is not finite.
 pub fn baseline_covariance(
-    point: &Vector3<f64>,
+    point: &Point3<f64>,
     sensitivity: &Matrix3<f64>,
     force_sum: &Vector3<f64>,
     estimator_noise: &NoiseModel,
@@ -354,11 +412,11 @@ pub fn baseline_covariance(
     if !(baseline_samples.is_finite() && baseline_samples > 0.0) {
         return None;
     }
-    let w = symmetric_inverse(&residual_covariance(estimator_noise, point))?;
+    let w = symmetric_inverse(&residual_covariance(estimator_noise, &point.coords))?;
     let middle = if estimator_noise == baseline_noise {
         w
     } else {
-        w * residual_covariance(baseline_noise, point) * w
+        w * residual_covariance(baseline_noise, &point.coords) * w
     };
     baseline_covariance_weighted(&middle, sensitivity, force_sum, baseline_samples)
 }
@@ -589,7 +647,7 @@ impl NormalSystem {
 ///
 /// # Errors
 /// Non-finite input, or a residual covariance that cannot be inverted.
-pub fn information_matrix(forces: &[Vector3<f64>], point: &Vector3<f64>, noise: &NoiseModel) -> Result<Matrix3<f64>> {
+pub fn information_matrix(forces: &[Vector3<f64>], point: &Point3<f64>, noise: &NoiseModel) -> Result<Matrix3<f64>> {
     let w = noise
         .residual_covariance(point)
         .try_inverse()
@@ -612,7 +670,7 @@ pub fn information_matrix(forces: &[Vector3<f64>], point: &Vector3<f64>, noise: 
 /// As [`information_matrix`].
 pub fn cramer_rao_bound(
     forces: &[Vector3<f64>],
-    point: &Vector3<f64>,
+    point: &Point3<f64>,
     noise: &NoiseModel,
 ) -> Result<Option<Matrix3<f64>>> {
     let h = information_matrix(forces, point, noise)?;
@@ -652,7 +710,8 @@ mod tests {
             },
             ..LsqConfig::new(noise())
         };
-        let moments = WrenchMoments::from_wrenches(&exact_wrenches(&Vector3::new(0.0, 0.0, 0.1), &cone(8, 30.0)));
+        let moments =
+            WrenchMoments::from_wrenches(&exact_wrenches(&nalgebra::Point3::new(0.0, 0.0, 0.1), &cone(8, 30.0)));
         for (config, field) in [
             (with(-0.5, 0.05), "min_spread_deg"),
             (with(f64::NAN, 0.05), "min_spread_deg"),
@@ -682,7 +741,7 @@ mod tests {
 
     #[test]
     fn fewer_than_two_samples_or_no_weight_is_an_error() {
-        let ws = exact_wrenches(&Vector3::new(0.01, 0.0, 0.1), &cone(4, 30.0));
+        let ws = exact_wrenches(&nalgebra::Point3::new(0.01, 0.0, 0.1), &cone(4, 30.0));
         let config = LsqConfig::new(noise());
         let too_few = |m: &WrenchMoments| matches!(solve(m, &config), Err(CoreError::TooFewSamples { needed: 2, .. }));
         assert!(too_few(&WrenchMoments::new()));
@@ -699,26 +758,26 @@ mod tests {
 
     #[test]
     fn a_non_finite_or_unused_warm_start_is_ignored() {
-        let truth = Vector3::new(0.02, -0.01, 0.12);
+        let truth = Point3::new(0.02, -0.01, 0.12);
         let mut rng = Rng::new(5);
         let ws = NoiseSampler::new(&noise()).add_all(&mut rng, &exact_wrenches(&truth, &cone(30, 25.0)));
         let moments = WrenchMoments::from_wrenches(&ws);
         let config = LsqConfig::new(noise());
         let cold = solve(&moments, &config).unwrap();
-        for start in [Vector3::new(f64::NAN, 0.0, 0.0), Vector3::new(0.0, f64::INFINITY, 0.0)] {
+        for start in [Point3::new(f64::NAN, 0.0, 0.0), Point3::new(0.0, f64::INFINITY, 0.0)] {
             let warm = solve_warm(&moments, &config, &start, 0.1).unwrap();
-            assert_eq!(warm.point, cold.point, "start {start}");
-            assert_eq!(warm.covariance, cold.covariance);
+            assert_eq!(warm.point(), cold.point(), "start {start}");
+            assert_eq!(warm.covariance(), cold.covariance());
         }
         // Without GLS passes there is nothing to warm-start: ordinary least squares.
         let ols = LsqConfig {
             gls_iterations: 0,
             ..config
         };
-        let far = Vector3::new(1.0, 1.0, 1.0);
+        let far = Point3::new(1.0, 1.0, 1.0);
         assert_eq!(
-            solve_warm(&moments, &ols, &far, 0.1).unwrap().point,
-            solve(&moments, &ols).unwrap().point
+            solve_warm(&moments, &ols, &far, 0.1).unwrap().point(),
+            solve(&moments, &ols).unwrap().point()
         );
     }
 
@@ -729,7 +788,7 @@ mod tests {
         // covariance's metric √(δᵀ H δ); stop below τ. Starting well away
         // from the optimum under strongly anisotropic noise (so that the
         // weights depend on the point) takes several passes.
-        let truth = Vector3::new(0.03, -0.02, 0.15);
+        let truth = Point3::new(0.03, -0.02, 0.15);
         let noise = NoiseModel::per_axis(Vector3::new(0.4, 0.05, 0.2), Vector3::new(0.001, 0.02, 0.004)).unwrap();
         let mut rng = Rng::new(9);
         let ws = NoiseSampler::new(&noise).add_all(&mut rng, &exact_wrenches(&truth, &cone(40, 35.0)));
@@ -751,24 +810,27 @@ mod tests {
             let mut passes = 0;
             for _ in 0..config.gls_iterations {
                 let next = solve_warm(&moments, &one_pass, &point, f64::INFINITY).unwrap();
-                let information = next.covariance.unwrap().try_inverse().unwrap();
-                let step = next.point.unwrap() - point;
-                point = next.point.unwrap();
+                let information = next.covariance().unwrap().try_inverse().unwrap();
+                let step = next.point().unwrap() - point;
+                point = next.point().unwrap();
                 passes += 1;
                 if step.dot(&(information * step)).sqrt() < tolerance {
                     break;
                 }
             }
             assert!(passes >= 2, "the start is several passes away");
-            let warm = solve_warm(&moments, &config, &start, tolerance).unwrap().point.unwrap();
-            let rel = (warm - point).norm() / point.norm();
+            let warm = solve_warm(&moments, &config, &start, tolerance)
+                .unwrap()
+                .point()
+                .unwrap();
+            let rel = (warm - point).norm() / point.coords.norm();
             assert!(
                 rel < 1e-12,
                 "tolerance {tolerance}: {warm} vs by hand {point} ({passes} passes)"
             );
             // And the stop is near the fixed point, within a fraction of τ σ.
-            let information = full.covariance.unwrap().try_inverse().unwrap();
-            let off = warm - full.point.unwrap();
+            let information = full.covariance().unwrap().try_inverse().unwrap();
+            let off = warm - full.point().unwrap();
             assert!(
                 off.dot(&(information * off)).sqrt() < tolerance,
                 "tolerance {tolerance}"
@@ -783,7 +845,7 @@ mod tests {
     /// not through a NEES; over 1000 draws the sample covariance's relative
     /// error is about √(2/1000) = 4.5 % per direction.
     fn baseline_scatter(estimator_noise: &NoiseModel, baseline_noise: &NoiseModel, seed: u64) -> (f64, Matrix3<f64>) {
-        let truth = Vector3::new(0.02, 0.03, 0.14);
+        let truth = Point3::new(0.02, 0.03, 0.14);
         let exact = exact_wrenches(&truth, &cone(10, 30.0));
         let config = LsqConfig {
             bias_correction: false,
@@ -794,7 +856,7 @@ mod tests {
         let baseline_samples = 40.0;
         let covariance = baseline_covariance(
             &truth,
-            &reference.covariance.unwrap(),
+            &reference.covariance().unwrap(),
             &force_sum,
             estimator_noise,
             baseline_noise,
@@ -813,7 +875,7 @@ mod tests {
                 .collect();
             let e = solve(&WrenchMoments::from_wrenches(&shifted), &config)
                 .unwrap()
-                .point
+                .point()
                 .unwrap()
                 - truth;
             scatter += e * e.transpose();
@@ -840,7 +902,7 @@ mod tests {
     #[test]
     fn no_baseline_covariance_without_baseline_samples_or_weight() {
         let (p, c, f) = (
-            Vector3::new(0.0, 0.0, 0.1),
+            Point3::new(0.0, 0.0, 0.1),
             Matrix3::identity() * 1e-4,
             Vector3::new(0.0, 0.0, -50.0),
         );
@@ -850,7 +912,7 @@ mod tests {
             assert!(baseline_covariance(&p, &c, &f, &n, &n, samples).is_none(), "{samples}");
         }
         assert!(baseline_covariance_weighted(&Matrix3::zeros(), &c, &f, 10.0).is_none());
-        let w = symmetric_inverse(&residual_covariance(&n, &p)).unwrap();
+        let w = symmetric_inverse(&residual_covariance(&n, &p.coords)).unwrap();
         assert!(baseline_covariance_weighted(&w, &c, &f, 10.0).is_some());
         for samples in [0.0, -3.0, f64::NAN, f64::INFINITY] {
             assert!(baseline_covariance_weighted(&w, &c, &f, samples).is_none(), "{samples}");
@@ -861,7 +923,7 @@ mod tests {
     fn at_the_truth_the_covariance_is_the_cramer_rao_bound() {
         // Noise-free forces: GLS lands on the truth and weighs with Σr(truth)⁻¹,
         // so its H⁻¹ is the inverse of the information matrix there.
-        let truth = Vector3::new(0.02, -0.03, 0.11);
+        let truth = Point3::new(0.02, -0.03, 0.11);
         let forces = cone(12, 40.0);
         let noise = noise();
         let config = LsqConfig {
@@ -870,7 +932,7 @@ mod tests {
         };
         let e = solve(&WrenchMoments::from_wrenches(&exact_wrenches(&truth, &forces)), &config).unwrap();
         let bound = cramer_rao_bound(&forces, &truth, &noise).unwrap().unwrap();
-        assert!((e.covariance.unwrap() - bound).norm() <= 1e-9 * bound.norm());
+        assert!((e.covariance().unwrap() - bound).norm() <= 1e-9 * bound.norm());
         let information = information_matrix(&forces, &truth, &noise).unwrap();
         assert!((information * bound - Matrix3::identity()).norm() < 1e-9);
         // One direction of force: no bound; a non-finite force is an error.
@@ -895,7 +957,7 @@ mod tests {
         let e = estimate(&ws, &config).unwrap();
         assert_eq!(e.diagnostics.spread_deg, 0.0);
         assert_eq!(e.diagnostics.mean_pitch_m, 0.0);
-        assert!(!e.diagnostics.observable && e.point.is_none());
+        assert!(!e.observable() && e.point().is_none());
     }
 
     /// The least-squares estimate written out sample by sample with
@@ -904,7 +966,7 @@ mod tests {
     /// closed-form algebra): `(point, covariance, spread_deg, chi_square,
     /// residual_rms_nm, mean_pitch_m, weakest_std_m)`.
     #[allow(clippy::type_complexity)]
-    fn by_hand(samples: &[(Wrench, f64)], config: &LsqConfig) -> (Vector3<f64>, Matrix3<f64>, f64, f64, f64, f64, f64) {
+    fn by_hand(samples: &[(Wrench, f64)], config: &LsqConfig) -> (Point3<f64>, Matrix3<f64>, f64, f64, f64, f64, f64) {
         let noise = &config.noise;
         let n_w: f64 = samples.iter().map(|(_, w)| w).sum();
         let eiv = if config.bias_correction { n_w } else { 0.0 };
@@ -930,11 +992,11 @@ mod tests {
         let ratio = (geo.eigenvalues.min() / geo.eigenvalues.max()).clamp(0.0, 1.0);
         let spread_deg = 2.0 * ratio.sqrt().asin().to_degrees();
         let (h, g) = system(&Matrix3::identity());
-        let mut point = -(h.try_inverse().unwrap() * g);
+        let mut point = Point3::from(-(h.try_inverse().unwrap() * g));
         let mut h_final = h;
         for _ in 0..config.gls_iterations {
             let (h, g) = system(&noise.residual_covariance(&point).try_inverse().unwrap());
-            point = -(h.try_inverse().unwrap() * g);
+            point = Point3::from(-(h.try_inverse().unwrap() * g));
             h_final = h;
         }
         let weight = noise.residual_covariance(&point).try_inverse().unwrap();
@@ -971,7 +1033,7 @@ mod tests {
             _ => 0.0003 * ((i * 7 + j * 3) % 5) as f64 - 0.0006,
         });
         let mut rng = Rng::new(31);
-        let truth = Vector3::new(-0.03, 0.02, 0.16);
+        let truth = Point3::new(-0.03, 0.02, 0.16);
         for (k, (bias_correction, gls_iterations, scale)) in [
             (true, 3, 1.0),
             (false, 3, 1.0),
@@ -1012,11 +1074,11 @@ mod tests {
             let case = format!("bias correction {bias_correction}, {gls_iterations} GLS passes, scale {scale}");
             let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-300);
             assert!(
-                (e.point.unwrap() - point).norm() <= 1e-9 * point.norm(),
+                (e.point().unwrap() - point).norm() <= 1e-9 * point.coords.norm(),
                 "{case}: point"
             );
             assert!(
-                (e.covariance.unwrap() - covariance).norm() <= 1e-8 * covariance.norm(),
+                (e.covariance().unwrap() - covariance).norm() <= 1e-8 * covariance.norm(),
                 "{case}"
             );
             let d = &e.diagnostics;
@@ -1045,9 +1107,9 @@ mod tests {
                     > 1.0 - 1e-9
             );
             // The line: through the point, along the mean force.
-            assert!(e.line.distance_to(&point) <= 1e-9 * point.norm());
+            assert!(e.line.distance_to(&point) <= 1e-9 * point.coords.norm());
             assert!(e.line.direction.dot(&moments.force_sum()) > 0.0);
-            assert!(e.line.point.dot(&e.line.direction).abs() < 1e-12);
+            assert!(e.line.point.coords.dot(&e.line.direction).abs() < 1e-12);
         }
     }
 
@@ -1082,7 +1144,7 @@ mod tests {
             let e = solve(&moments, &config).unwrap();
             if negative > 0 {
                 assert!(
-                    e.point.is_none() && e.covariance.is_none(),
+                    e.point().is_none() && e.covariance().is_none(),
                     "{negative} eigenvalues <= 0"
                 );
             }
@@ -1136,7 +1198,7 @@ mod tests {
         // H is a few 1e-14, above the solver's 1e-14 floor, so the point is
         // solved (to cond(H)·ε·|p| ≈ 1e-3 m); no spread threshold. Closer
         // forces (ratio below 1e-15) give none.
-        let truth = Vector3::new(0.03, -0.02, 0.15);
+        let truth = Point3::new(0.03, -0.02, 0.15);
         let config = LsqConfig {
             bias_correction: false,
             gls_iterations: 0,
@@ -1160,18 +1222,18 @@ mod tests {
             if ratio < 1e-15 {
                 // Below the floor (numerically singular): no point.
                 let e = solve(&WrenchMoments::from_wrenches(&exact_wrenches(&truth, &forces)), &config).unwrap();
-                assert!(e.point.is_none(), "θ {theta}: ratio {ratio}");
+                assert!(e.point().is_none(), "θ {theta}: ratio {ratio}");
                 singular += 1;
             }
             if !(2e-14..5e-14).contains(&ratio) {
                 continue;
             }
             let e = solve(&WrenchMoments::from_wrenches(&exact_wrenches(&truth, &forces)), &config).unwrap();
-            let point = e.point.unwrap_or_else(|| panic!("θ {theta}: ratio {ratio}"));
+            let point = e.point().unwrap_or_else(|| panic!("θ {theta}: ratio {ratio}"));
             assert!((point - truth).norm() < 0.02, "θ {theta}: {point}");
             // Its covariance (W = I units) is H⁻¹: eigenvalues 1/λ(H), to the
             // relative accuracy cond(H)·ε ≈ 1e-2 of the weakest.
-            let covariance = SymmetricEigen::new(e.covariance.unwrap()).eigenvalues;
+            let covariance = SymmetricEigen::new(e.covariance().unwrap()).eigenvalues;
             let mut expected: Vec<f64> = eigen.eigenvalues.iter().map(|l| 1.0 / l).collect();
             let mut got: Vec<f64> = covariance.iter().copied().collect();
             expected.sort_by(f64::total_cmp);
@@ -1189,7 +1251,7 @@ mod tests {
         // Not observable, so only the line: it must pass through the
         // contact whichever axis the forces follow (noise-free data: no
         // bias correction).
-        let truth = Vector3::new(0.03, -0.02, 0.15);
+        let truth = Point3::new(0.03, -0.02, 0.15);
         let config = LsqConfig {
             bias_correction: false,
             ..LsqConfig::new(noise())
@@ -1202,7 +1264,7 @@ mod tests {
         ] {
             let forces = [axis * 3.0, axis * 5.0, axis * -2.0, axis * 8.0];
             let e = solve(&WrenchMoments::from_wrenches(&exact_wrenches(&truth, &forces)), &config).unwrap();
-            assert!(e.point.is_none());
+            assert!(e.point().is_none());
             assert!(e.line.distance_to(&truth) < 1e-6, "axis {axis}: {:?}", e.line);
             assert!(e.line.direction.cross(&axis).norm() < 1e-9);
         }

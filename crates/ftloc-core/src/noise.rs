@@ -11,7 +11,7 @@
 //!
 //! which is the weight of the generalised least squares in [`crate::lsq`].
 
-use nalgebra::{Matrix3, Matrix3x6, Matrix6, Vector3};
+use nalgebra::{Matrix3, Matrix3x6, Matrix6, Point3, Vector3};
 
 use crate::error::{CoreError, Result};
 use crate::wrench::skew;
@@ -121,7 +121,7 @@ impl NoiseModel {
     }
 
     /// Covariance `Σr(p)` of the torque residual `m̃ - p × f̃` at `point` (m).
-    pub fn residual_covariance(&self, point: &Vector3<f64>) -> Matrix3<f64> {
+    pub fn residual_covariance(&self, point: &Point3<f64>) -> Matrix3<f64> {
         let b = residual_map(point);
         b * self.covariance * b.transpose()
     }
@@ -135,9 +135,9 @@ impl NoiseModel {
 }
 
 /// `B(p) = [-[p]×, I]`: maps `[f; m]` to the torque residual `m - p × f`.
-pub fn residual_map(point: &Vector3<f64>) -> Matrix3x6<f64> {
+pub fn residual_map(point: &Point3<f64>) -> Matrix3x6<f64> {
     let mut b = Matrix3x6::zeros();
-    b.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-skew(point)));
+    b.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-skew(&point.coords)));
     b.fixed_view_mut::<3, 3>(0, 3).copy_from(&Matrix3::identity());
     b
 }
@@ -150,8 +150,8 @@ mod tests {
     #[test]
     fn residual_covariance_matches_the_expanded_form() {
         let noise = NoiseModel::per_axis(Vector3::new(0.1, 0.2, 0.3), Vector3::new(0.01, 0.02, 0.03)).unwrap();
-        let p = Vector3::new(0.01, -0.05, 0.2);
-        let px = skew(&p);
+        let p = Point3::new(0.01, -0.05, 0.2);
+        let px = skew(&p.coords);
         let expected = noise.torque_covariance() + px * noise.force_covariance() * px.transpose();
         assert_relative_eq!(noise.residual_covariance(&p), expected, epsilon = 1e-15);
     }

@@ -87,10 +87,10 @@
 //! * J. K. Salisbury, "Interpretation of contact geometries from force
 //!   measurements", 1984 (lines of action from wrenches).
 
-use nalgebra::{Matrix3, Matrix3x6, Vector3};
+use nalgebra::{Matrix3, Matrix3x6, Point3, Vector3};
 
 use crate::error::{CoreError, Result};
-use crate::estimate::Estimate;
+use crate::estimate::{Estimate, PointFix};
 use crate::line::{LineOfAction, MIN_FORCE_N};
 use crate::lsq;
 use crate::moments::WrenchMoments;
@@ -151,11 +151,11 @@ fn unit(v: &Vector3<f64>) -> Option<Vector3<f64>> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PairIntersection {
     /// The candidate contact point (m): the midpoint of `on_first` and `on_second`.
-    pub point: Vector3<f64>,
+    pub point: Point3<f64>,
     /// `P₁`: the point of the first line whose projection is the 2-D intersection (m).
-    pub on_first: Vector3<f64>,
+    pub on_first: Point3<f64>,
     /// `P₂`: the point of the second line whose projection is the 2-D intersection (m).
-    pub on_second: Vector3<f64>,
+    pub on_second: Point3<f64>,
     /// The plane that was used.
     pub plane: ProjectionPlane,
     /// The criterion value θ of the chosen plane (the largest of the three; may be +∞).
@@ -189,7 +189,7 @@ pub fn intersect_pair(first: &Wrench, second: &Wrench) -> Result<Option<PairInte
     }
     Ok(
         intersect_on_plane(first, second, plane).map(|(on_first, on_second)| PairIntersection {
-            point: 0.5 * (on_first + on_second),
+            point: Point3::from(0.5 * (on_first.coords + on_second.coords)),
             on_first,
             on_second,
             plane,
@@ -199,7 +199,7 @@ pub fn intersect_pair(first: &Wrench, second: &Wrench) -> Result<Option<PairInte
 }
 
 /// `(P₁, P₂)` on a given plane, `None` when degenerate or not finite.
-fn intersect_on_plane(first: &Wrench, second: &Wrench, plane: ProjectionPlane) -> Option<(Vector3<f64>, Vector3<f64>)> {
+fn intersect_on_plane(first: &Wrench, second: &Wrench, plane: ProjectionPlane) -> Option<(Point3<f64>, Point3<f64>)> {
     let l1 = line_of(first)?;
     let l2 = line_of(second)?;
     let (i, j) = plane.axes();
@@ -347,7 +347,7 @@ pub fn search(wrenches: &[Wrench], config: &PaperConfig) -> Result<Option<PaperC
 }
 
 /// The source's score, naively per sample: `√(Σ |P × Fᵢ - Mᵢ|² / N)` (N·m).
-fn rms_residual(wrenches: &[Wrench], point: &Vector3<f64>) -> f64 {
+fn rms_residual(wrenches: &[Wrench], point: &Point3<f64>) -> f64 {
     let mut sum = 0.0;
     for w in wrenches {
         let f = &w.force;
@@ -378,19 +378,14 @@ pub fn estimate(wrenches: &[Wrench], config: &PaperConfig) -> Result<Estimate> {
     let moments = WrenchMoments::from_wrenches(wrenches);
     let reference = lsq::solve(&moments, &config.lsq_config())?;
     let best = search(wrenches, config)?;
-    let mut estimate = Estimate {
-        point: None,
-        covariance: None,
-        ..reference
-    };
-    estimate.diagnostics.observable = false;
+    let mut estimate = Estimate { fix: None, ..reference };
     let spread_ok = reference.diagnostics.spread_deg >= config.observability.min_spread_deg;
     let Some(best) = best else {
         return Ok(estimate);
     };
     let point = best.intersection.point;
     // Observability is a property of the data, judged as for least squares.
-    let (Some(reference_point), Some(reference_covariance)) = (reference.point, reference.covariance) else {
+    let Some(reference_fix) = reference.fix else {
         return Ok(estimate);
     };
     if !spread_ok {
@@ -403,8 +398,8 @@ pub fn estimate(wrenches: &[Wrench], config: &PaperConfig) -> Result<Estimate> {
     // ([`pair_covariance`]) ignores that the search picks the best of many
     // candidates and overstates the error by orders of magnitude at high
     // sample rates.
-    let offset = point - reference_point;
-    let covariance = reference_covariance + offset * offset.transpose();
+    let offset = point - reference_fix.point;
+    let covariance = reference_fix.covariance + offset * offset.transpose();
     let d = &mut estimate.diagnostics;
     // Residual figures at the source's point.
     let s = moments.second_moment();
@@ -417,11 +412,9 @@ pub fn estimate(wrenches: &[Wrench], config: &PaperConfig) -> Result<Estimate> {
         .residual_covariance(&point)
         .try_inverse()
         .map_or(f64::NAN, |w| (w * bsb).trace());
-    d.observable = true;
     let u = estimate.line.direction;
-    estimate.line.point = point - u * point.dot(&u);
-    estimate.point = Some(point);
-    estimate.covariance = Some(covariance);
+    estimate.line.point = point - u * point.coords.dot(&u);
+    estimate.fix = Some(PointFix { point, covariance });
     Ok(estimate)
 }
 
@@ -435,7 +428,7 @@ pub fn pair_covariance(
     plane: ProjectionPlane,
     noise: &NoiseModel,
 ) -> Option<Matrix3<f64>> {
-    let midpoint = |a: &Wrench, b: &Wrench| intersect_on_plane(a, b, plane).map(|(p, q)| 0.5 * (p + q));
+    let midpoint = |a: &Wrench, b: &Wrench| intersect_on_plane(a, b, plane).map(|(p, q)| 0.5 * (p.coords + q.coords));
     midpoint(first, second)?;
     let mut covariance = Matrix3::zeros();
     for k in 0..2 {
@@ -484,9 +477,9 @@ mod tests {
 
     #[test]
     fn the_source_projected_lines_hold_for_a_point_contact() {
-        let p = Vector3::new(0.03, -0.02, 0.11);
+        let p = Point3::new(0.03, -0.02, 0.11);
         let f = Vector3::new(2.0, -1.0, 3.0);
-        let m = p.cross(&f);
+        let m = p.coords.cross(&f);
         let (x, y, z) = (p.x, p.y, p.z);
         assert_relative_eq!(f.y * f.z * x - f.x * f.z * y, -f.x * m.x - f.y * m.y, epsilon = 1e-12);
         assert_relative_eq!(f.y * f.z * x - f.x * f.y * z, f.x * m.x + f.z * m.z, epsilon = 1e-12);
@@ -507,7 +500,7 @@ mod tests {
 
     #[test]
     fn a_pair_meets_at_the_contact() {
-        let p = Vector3::new(0.01, 0.02, 0.2);
+        let p = Point3::new(0.01, 0.02, 0.2);
         let w1 = Wrench::from_point_force(&p, &Vector3::new(1.0, 0.2, -3.0));
         let w2 = Wrench::from_point_force(&p, &Vector3::new(-0.5, 1.0, -2.0));
         let hit = intersect_pair(&w1, &w2).unwrap().unwrap();
@@ -519,7 +512,7 @@ mod tests {
 
     #[test]
     fn the_search_recovers_a_noise_free_contact() {
-        let p = Vector3::new(-0.02, 0.01, 0.18);
+        let p = Point3::new(-0.02, 0.01, 0.18);
         let forces = [
             Vector3::new(0.0, 0.0, -5.0),
             Vector3::new(2.0, 0.5, -5.0),
@@ -529,9 +522,9 @@ mod tests {
         let wrenches: Vec<Wrench> = forces.iter().map(|f| Wrench::from_point_force(&p, f)).collect();
         let config = PaperConfig::new(NoiseModel::isotropic(0.01, 0.001).unwrap());
         let estimate = estimate(&wrenches, &config).unwrap();
-        assert!(estimate.diagnostics.observable);
-        assert_relative_eq!(estimate.point.unwrap(), p, epsilon = 1e-12);
-        assert!(estimate.covariance.unwrap().trace() > 0.0);
+        assert!(estimate.observable());
+        assert_relative_eq!(estimate.point().unwrap(), p, epsilon = 1e-12);
+        assert!(estimate.covariance().unwrap().trace() > 0.0);
         assert!(PaperConfig::new(config.noise).with_pair_stride(0).is_err());
     }
 
@@ -544,7 +537,7 @@ mod tests {
         // error) and the scatter's trace is the predicted one (sd of the
         // ratio ≈ √(2/2000) = 3 %; ±12 %).
         let noise = NoiseModel::per_axis(Vector3::new(0.02, 0.03, 0.015), Vector3::new(0.002, 0.001, 0.003)).unwrap();
-        let truth = Vector3::new(0.02, -0.03, 0.12);
+        let truth = Point3::new(0.02, -0.03, 0.12);
         let exact = exact_wrenches(&truth, &[Vector3::new(1.0, 2.0, -9.0), Vector3::new(-6.0, 1.0, -7.0)]);
         let plane = intersect_pair(&exact[0], &exact[1]).unwrap().unwrap().plane;
         let covariance = pair_covariance(&exact[0], &exact[1], plane, &noise).expect("a regular pair");
@@ -557,7 +550,7 @@ mod tests {
         for _ in 0..trials {
             let ws = sampler.add_all(&mut rng, &exact);
             let (p, q) = intersect_on_plane(&ws[0], &ws[1], plane).unwrap();
-            let e = 0.5 * (p + q) - truth;
+            let e = Point3::from(0.5 * (p.coords + q.coords)) - truth;
             nees += e.dot(&(inverse * e));
             scatter += e * e.transpose();
         }
@@ -570,7 +563,7 @@ mod tests {
     #[test]
     fn a_degenerate_pair_has_no_covariance() {
         let noise = NoiseModel::isotropic(0.02, 0.002).unwrap();
-        let p = Vector3::new(0.01, 0.02, 0.2);
+        let p = Point3::new(0.01, 0.02, 0.2);
         let f = Vector3::new(1.0, 0.2, -3.0);
         let parallel = exact_wrenches(&p, &[f, 2.0 * f]);
         for plane in ProjectionPlane::ALL {
@@ -584,7 +577,7 @@ mod tests {
         // no noise: every pair intersects at the contact, but the data do not
         // fix the point, so only the line is reported.
         let noise = NoiseModel::isotropic(0.01, 0.001).unwrap();
-        let p = Vector3::new(0.02, -0.01, 0.15);
+        let p = Point3::new(0.02, -0.01, 0.15);
         let forces: Vec<Vector3<f64>> = (0..6)
             .map(|k| {
                 let a = (0.2f64 * k as f64 / 5.0).to_radians();
@@ -595,8 +588,8 @@ mod tests {
         let config = PaperConfig::new(noise);
         assert!(search(&ws, &config).unwrap().is_some(), "pairs intersect");
         let e = estimate(&ws, &config).unwrap();
-        assert!(!e.diagnostics.observable);
-        assert!(e.point.is_none() && e.covariance.is_none());
+        assert!(!e.observable());
+        assert!(e.point().is_none() && e.covariance().is_none());
         assert!(e.line.distance_to(&p) < 1e-6, "the line is still reported");
         // Spread enough but the point's sd above max_std_m: not reported either.
         let wide: Vec<Vector3<f64>> = [0.0f64, 10.0, 20.0, 30.0]
@@ -611,9 +604,9 @@ mod tests {
             },
             ..config
         };
-        assert!(estimate(&ws, &config).unwrap().point.is_some());
+        assert!(estimate(&ws, &config).unwrap().point().is_some());
         let e = estimate(&ws, &strict).unwrap();
-        assert!(!e.diagnostics.observable && e.point.is_none() && e.covariance.is_none());
+        assert!(!e.observable() && e.point().is_none() && e.covariance().is_none());
     }
 
     #[test]
@@ -636,7 +629,7 @@ mod tests {
     #[test]
     fn a_tie_of_criteria_goes_to_the_first_plane() {
         // f₁ = (1, 1, 1), f₂ = (1, -1, -1): θ_XOY = θ_XOZ = 2, θ_YOZ = 0.
-        let p = Vector3::new(0.01, -0.02, 0.1);
+        let p = Point3::new(0.01, -0.02, 0.1);
         let ws = exact_wrenches(&p, &[Vector3::new(1.0, 1.0, 1.0), Vector3::new(1.0, -1.0, -1.0)]);
         let hit = intersect_pair(&ws[0], &ws[1]).unwrap().unwrap();
         assert_eq!(hit.plane, ProjectionPlane::Xoy);
@@ -645,8 +638,8 @@ mod tests {
     }
 
     /// A noisy collision: 30 samples of 3..12 N forces within about 30° of -z.
-    fn noisy_collision(noise: &NoiseModel, seed: u64) -> (Vector3<f64>, Vec<Wrench>) {
-        let truth = Vector3::new(0.03, -0.01, 0.14);
+    fn noisy_collision(noise: &NoiseModel, seed: u64) -> (Point3<f64>, Vec<Wrench>) {
+        let truth = Point3::new(0.03, -0.01, 0.14);
         let forces: Vec<Vector3<f64>> = (0..30)
             .map(|k| {
                 let (azimuth, polar) = (2.4 * k as f64, 0.5 * ((k as f64 + 0.5) / 30.0).sqrt());
@@ -665,7 +658,7 @@ mod tests {
     fn the_search_keeps_the_least_score_of_the_sequential_pairs() {
         let noise = NoiseModel::isotropic(0.05, 0.005).unwrap();
         let (_, ws) = noisy_collision(&noise, 13);
-        let rms = |sample: &[Wrench], p: &Vector3<f64>| {
+        let rms = |sample: &[Wrench], p: &Point3<f64>| {
             (sample.iter().map(|w| w.torque_residual(p).norm_squared()).sum::<f64>() / sample.len() as f64).sqrt()
         };
         for stride in [1, 3, 7] {
@@ -712,11 +705,11 @@ mod tests {
             };
             let reference = lsq::estimate(&ws, &lsq_config).unwrap();
             let e = estimate(&ws, &config).unwrap();
-            let d = e.point.unwrap() - reference.point.unwrap();
+            let d = e.point().unwrap() - reference.point().unwrap();
             assert!(d.norm() > 0.0);
             assert_relative_eq!(
-                e.covariance.unwrap(),
-                reference.covariance.unwrap() + d * d.transpose(),
+                e.covariance().unwrap(),
+                reference.covariance().unwrap() + d * d.transpose(),
                 max_relative = 1e-12
             );
             assert_eq!(e.diagnostics.spread_deg, reference.diagnostics.spread_deg);
@@ -731,14 +724,14 @@ mod tests {
             },
         )
         .unwrap();
-        assert!(with.covariance != without.covariance);
+        assert!(with.covariance() != without.covariance());
     }
 
     #[test]
     fn no_intersecting_pair_reports_only_the_line() {
         // Forces a, b, a, b with stride 2: each pair is parallel, so the
         // search has no candidate although least squares fixes the point.
-        let p = Vector3::new(0.02, -0.01, 0.15);
+        let p = Point3::new(0.02, -0.01, 0.15);
         let (a, b) = (Vector3::new(1.0, 0.0, -4.0), Vector3::new(-1.0, 2.0, -4.0));
         let ws = exact_wrenches(&p, &[a, b, 2.0 * a, 0.5 * b]);
         let config = PaperConfig::new(NoiseModel::isotropic(0.01, 0.001).unwrap())
@@ -746,9 +739,9 @@ mod tests {
             .unwrap();
         assert!(search(&ws, &config).unwrap().is_none());
         let reference = lsq::estimate(&ws, &config.lsq_config()).unwrap();
-        assert!(reference.point.is_some());
+        assert!(reference.point().is_some());
         let e = estimate(&ws, &config).unwrap();
-        assert!(e.point.is_none() && e.covariance.is_none() && !e.diagnostics.observable);
+        assert!(e.point().is_none() && e.covariance().is_none() && !e.observable());
         assert_eq!(e.line, reference.line);
         assert!(e.line.distance_to(&p) < 1e-5);
     }
@@ -762,7 +755,7 @@ mod tests {
         let config = PaperConfig::new(noise);
         let best = search(&ws, &config).unwrap().unwrap();
         let e = estimate(&ws, &config).unwrap();
-        let p = e.point.unwrap();
+        let p = e.point().unwrap();
         assert_eq!(p, best.intersection.point);
         assert_relative_eq!(e.diagnostics.residual_rms_nm, best.score_nm, max_relative = 1e-9);
         let weight = noise.residual_covariance(&p).try_inverse().unwrap();
@@ -775,7 +768,7 @@ mod tests {
             .sum();
         assert_relative_eq!(e.diagnostics.chi_square, chi_square, max_relative = 1e-9);
         assert!(e.line.distance_to(&p) < 1e-12);
-        assert!(e.line.point.dot(&e.line.direction).abs() < 1e-12);
+        assert!(e.line.point.coords.dot(&e.line.direction).abs() < 1e-12);
         let reference = lsq::estimate(&ws, &config.lsq_config()).unwrap();
         assert!(reference.line.distance_to(&p) > 1e-6, "the two points differ");
     }

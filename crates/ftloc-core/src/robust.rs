@@ -89,10 +89,10 @@
 //! * A. Bicchi, J. K. Salisbury, D. L. Brock, "Contact sensing from force
 //!   measurements", IJRR 12(3), 1993.
 
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{Matrix3, Point3, SymmetricEigen, Vector3};
 
 use crate::error::{CoreError, Result};
-use crate::estimate::Estimate;
+use crate::estimate::{Estimate, PointFix};
 use crate::line::{LineOfAction, MIN_FORCE_N, closest_points};
 use crate::lsq;
 use crate::moments::WrenchMoments;
@@ -294,81 +294,13 @@ pub fn estimate(wrenches: &[Wrench], config: &RobustConfig) -> Result<RobustEsti
     if n < 2 {
         return Err(CoreError::TooFewSamples { needed: 2, got: n });
     }
-    let noise = &config.lsq.noise;
-
-    // 1. Usable samples: a line of action, and (if enabled) a small pitch.
-    let mut candidates: Vec<usize> = (0..n).filter(|&i| wrenches[i].force.norm() >= MIN_FORCE_N).collect();
-    if let Some(gate) = config.pitch_chi2 {
-        let passing = candidates
-            .iter()
-            .filter(|&&i| pitch_statistic(&wrenches[i], noise) <= gate)
-            .count();
-        if passing >= 2 {
-            candidates.retain(|&i| pitch_statistic(&wrenches[i], noise) <= gate);
-        }
-    }
+    let candidates = usable_samples(wrenches, config);
     let mut weights = vec![0.0; n];
-
-    // 2. RANSAC.
     let start = ransac(wrenches, &candidates, config);
-
-    // 3. Local refit on the consensus set (or all candidates without one).
-    match start {
-        Some(p) => {
-            let w = residual_weight(noise, &p)?;
-            for &i in &candidates {
-                weights[i] = if mahalanobis2(&wrenches[i], &p, &w) <= config.inlier_chi2 {
-                    1.0
-                } else {
-                    0.0
-                };
-            }
-        }
-        None => {
-            for &i in &candidates {
-                weights[i] = 1.0;
-            }
-        }
-    }
+    consensus_weights(wrenches, &candidates, start.as_ref(), config, &mut weights)?;
     let mut fit = weighted_solve(wrenches, &weights, &config.lsq)?;
-    let mut point = fit.as_ref().and_then(|e| e.point);
-
-    // 4. IRLS.
-    if let Some(mut p) = point {
-        for _ in 0..config.irls_iterations {
-            update_weights(wrenches, &candidates, &p, config, &mut weights)?;
-            fit = weighted_solve(wrenches, &weights, &config.lsq)?;
-            let Some(next) = fit.as_ref().and_then(|e| e.point) else {
-                point = None;
-                break;
-            };
-            let moved = (next - p).norm();
-            p = next;
-            point = Some(p);
-            if moved <= 1e-12 * (1.0 + p.norm()) {
-                break;
-            }
-        }
-    }
-
-    // 5. Inlier refit: least squares (weights 0 or 1) on the samples within the
-    // loss's rejection radius, repeated until that set stops changing. (The
-    // IRLS weights depend on each sample's own noise, so the fit with them
-    // over-corrects the errors-in-variables bias; see the module docs.)
-    if let Some(mut p) = point {
-        let reject_d2 = config.loss.rejection_d2();
-        for _ in 0..config.irls_iterations.max(1) {
-            if !hard_weights(wrenches, &candidates, &p, reject_d2, noise, &mut weights)? {
-                break; // `fit` is already the fit of these weights.
-            }
-            fit = weighted_solve(wrenches, &weights, &config.lsq)?;
-            let Some(next) = fit.as_ref().and_then(|e| e.point) else {
-                break;
-            };
-            p = next;
-        }
-    }
-
+    let point = irls(wrenches, &candidates, config, &mut weights, &mut fit)?;
+    inlier_refit(wrenches, &candidates, point, config, &mut weights, &mut fit)?;
     let mut estimate = match fit {
         Some(e) => e,
         // Too few weighted samples left: fall back to every usable sample.
@@ -382,66 +314,186 @@ pub fn estimate(wrenches: &[Wrench], config: &RobustConfig) -> Result<RobustEsti
             })?
         }
     };
-
-    let inliers = match estimate.point {
-        Some(p) => {
-            let w = residual_weight(noise, &p)?;
-            candidates
-                .iter()
-                .filter(|&&i| mahalanobis2(&wrenches[i], &p, &w) <= config.inlier_chi2)
-                .count()
-        }
-        None => weights.iter().filter(|&&w| w > 0.0).count(),
-    };
-
-    if let Some(p) = estimate.point {
-        match sandwich_covariance(wrenches, &weights, &p, config)? {
-            Some(sandwich) => {
-                // Noise-free data leave no residuals, so the empirical sandwich
-                // is zero and not positive definite: fall back to the refit's
-                // model covariance H⁻¹ instead of declaring the point
-                // unobservable.
-                let mut cov = sandwich;
-                let mut eigen = SymmetricEigen::new(cov);
-                if let Some(model) = estimate.covariance
-                    && (eigen.eigenvalues.min().is_nan() || eigen.eigenvalues.min() <= 0.0)
-                {
-                    cov = model;
-                    eigen = SymmetricEigen::new(cov);
-                }
-                let (mut i_max, mut l_max) = (0, eigen.eigenvalues[0]);
-                for k in 1..3 {
-                    if eigen.eigenvalues[k] > l_max {
-                        i_max = k;
-                        l_max = eigen.eigenvalues[k];
-                    }
-                }
-                let d = &mut estimate.diagnostics;
-                d.weakest_std_m = l_max.max(0.0).sqrt();
-                d.min_information = if l_max > 0.0 { 1.0 / l_max } else { f64::INFINITY };
-                d.weakest_direction = eigen.eigenvectors.column(i_max).into_owned();
-                if d.weakest_std_m <= config.lsq.observability.max_std_m && eigen.eigenvalues.min() > 0.0 {
-                    estimate.covariance = Some(cov);
-                } else {
-                    estimate.point = None;
-                    estimate.covariance = None;
-                    d.observable = false;
-                }
-            }
-            None => {
-                estimate.point = None;
-                estimate.covariance = None;
-                estimate.diagnostics.observable = false;
-            }
-        }
-    }
-
+    let inliers = count_inliers(wrenches, &candidates, &weights, &estimate, config)?;
+    with_sandwich_covariance(&mut estimate, wrenches, &weights, config)?;
     Ok(RobustEstimate {
         estimate,
         weights,
         inliers,
         outlier_fraction: 1.0 - inliers as f64 / n as f64,
     })
+}
+
+/// Step 1: the usable samples, those with a line of action and (if the
+/// pitch gate is on) a small pitch; the gate is skipped when fewer than 2
+/// samples would pass it.
+fn usable_samples(wrenches: &[Wrench], config: &RobustConfig) -> Vec<usize> {
+    let noise = &config.lsq.noise;
+    let mut candidates: Vec<usize> = (0..wrenches.len())
+        .filter(|&i| wrenches[i].force.norm() >= MIN_FORCE_N)
+        .collect();
+    if let Some(gate) = config.pitch_chi2 {
+        let passing = candidates
+            .iter()
+            .filter(|&&i| pitch_statistic(&wrenches[i], noise) <= gate)
+            .count();
+        if passing >= 2 {
+            candidates.retain(|&i| pitch_statistic(&wrenches[i], noise) <= gate);
+        }
+    }
+    candidates
+}
+
+/// Step 3: the weights of the local refit, 1 on RANSAC's consensus set
+/// (samples within `inlier_chi2` of its point), or on every usable sample
+/// when RANSAC found no hypothesis.
+fn consensus_weights(
+    wrenches: &[Wrench],
+    candidates: &[usize],
+    start: Option<&Point3<f64>>,
+    config: &RobustConfig,
+    weights: &mut [f64],
+) -> Result<()> {
+    match start {
+        Some(p) => {
+            let w = residual_weight(&config.lsq.noise, p)?;
+            for &i in candidates {
+                weights[i] = if mahalanobis2(&wrenches[i], p, &w) <= config.inlier_chi2 {
+                    1.0
+                } else {
+                    0.0
+                };
+            }
+        }
+        None => {
+            for &i in candidates {
+                weights[i] = 1.0;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Step 4: iteratively reweighted least squares from `fit`'s point, until
+/// the point stops moving (or `irls_iterations`); `fit` ends as the last
+/// refit. Returns the final point, `None` when a refit fixed none.
+fn irls(
+    wrenches: &[Wrench],
+    candidates: &[usize],
+    config: &RobustConfig,
+    weights: &mut [f64],
+    fit: &mut Option<Estimate>,
+) -> Result<Option<Point3<f64>>> {
+    let Some(mut p) = fit.as_ref().and_then(|e| e.point()) else {
+        return Ok(None);
+    };
+    for _ in 0..config.irls_iterations {
+        update_weights(wrenches, candidates, &p, config, weights)?;
+        *fit = weighted_solve(wrenches, weights, &config.lsq)?;
+        let Some(next) = fit.as_ref().and_then(|e| e.point()) else {
+            return Ok(None);
+        };
+        let moved = (next - p).norm();
+        p = next;
+        if moved <= 1e-12 * (1.0 + p.coords.norm()) {
+            break;
+        }
+    }
+    Ok(Some(p))
+}
+
+/// Step 5: the inlier refit, least squares (weights 0 or 1) on the samples
+/// within the loss's rejection radius, repeated until that set stops
+/// changing. (The IRLS weights depend on each sample's own noise, so the fit
+/// with them over-corrects the errors-in-variables bias; see the module
+/// docs.)
+fn inlier_refit(
+    wrenches: &[Wrench],
+    candidates: &[usize],
+    point: Option<Point3<f64>>,
+    config: &RobustConfig,
+    weights: &mut [f64],
+    fit: &mut Option<Estimate>,
+) -> Result<()> {
+    let Some(mut p) = point else { return Ok(()) };
+    let reject_d2 = config.loss.rejection_d2();
+    for _ in 0..config.irls_iterations.max(1) {
+        if !hard_weights(wrenches, candidates, &p, reject_d2, &config.lsq.noise, weights)? {
+            break; // `fit` is already the fit of these weights.
+        }
+        *fit = weighted_solve(wrenches, weights, &config.lsq)?;
+        let Some(next) = fit.as_ref().and_then(|e| e.point()) else {
+            break;
+        };
+        p = next;
+    }
+    Ok(())
+}
+
+/// The usable samples within `inlier_chi2` of the estimate's point, or,
+/// without a point, the samples the final fit weighed.
+fn count_inliers(
+    wrenches: &[Wrench],
+    candidates: &[usize],
+    weights: &[f64],
+    estimate: &Estimate,
+    config: &RobustConfig,
+) -> Result<usize> {
+    Ok(match estimate.point() {
+        Some(p) => {
+            let w = residual_weight(&config.lsq.noise, &p)?;
+            candidates
+                .iter()
+                .filter(|&&i| mahalanobis2(&wrenches[i], &p, &w) <= config.inlier_chi2)
+                .count()
+        }
+        None => weights.iter().filter(|&&w| w > 0.0).count(),
+    })
+}
+
+/// Step 6: the reported covariance is the sandwich of the final weights
+/// (the model covariance `H⁻¹` when the sandwich is not positive definite,
+/// as for noise-free data); the weakest-direction figures follow it, and
+/// the point is withdrawn when its worst sd exceeds `max_std_m`.
+fn with_sandwich_covariance(
+    estimate: &mut Estimate,
+    wrenches: &[Wrench],
+    weights: &[f64],
+    config: &RobustConfig,
+) -> Result<()> {
+    let Some(p) = estimate.point() else { return Ok(()) };
+    let Some(sandwich) = sandwich_covariance(wrenches, weights, &p, config)? else {
+        estimate.fix = None;
+        return Ok(());
+    };
+    // Noise-free data leave no residuals, so the empirical sandwich is zero
+    // and not positive definite: fall back to the refit's model covariance
+    // H⁻¹ instead of declaring the point unobservable.
+    let mut cov = sandwich;
+    let mut eigen = SymmetricEigen::new(cov);
+    if let Some(model) = estimate.covariance()
+        && (eigen.eigenvalues.min().is_nan() || eigen.eigenvalues.min() <= 0.0)
+    {
+        cov = model;
+        eigen = SymmetricEigen::new(cov);
+    }
+    let (mut i_max, mut l_max) = (0, eigen.eigenvalues[0]);
+    for k in 1..3 {
+        if eigen.eigenvalues[k] > l_max {
+            i_max = k;
+            l_max = eigen.eigenvalues[k];
+        }
+    }
+    let d = &mut estimate.diagnostics;
+    d.weakest_std_m = l_max.max(0.0).sqrt();
+    d.min_information = if l_max > 0.0 { 1.0 / l_max } else { f64::INFINITY };
+    d.weakest_direction = eigen.eigenvectors.column(i_max).into_owned();
+    estimate.fix =
+        (d.weakest_std_m <= config.lsq.observability.max_std_m && eigen.eigenvalues.min() > 0.0).then_some(PointFix {
+            point: p,
+            covariance: cov,
+        });
+    Ok(())
 }
 
 /// `h² / var(h)` of one sample: its pitch normalised by the noise.
@@ -457,7 +509,7 @@ fn pitch_statistic(w: &Wrench, noise: &NoiseModel) -> f64 {
 }
 
 /// `Σr(p)⁻¹`.
-fn residual_weight(noise: &NoiseModel, p: &Vector3<f64>) -> Result<Matrix3<f64>> {
+fn residual_weight(noise: &NoiseModel, p: &Point3<f64>) -> Result<Matrix3<f64>> {
     noise
         .residual_covariance(p)
         .try_inverse()
@@ -467,13 +519,13 @@ fn residual_weight(noise: &NoiseModel, p: &Vector3<f64>) -> Result<Matrix3<f64>>
         })
 }
 
-fn mahalanobis2(wrench: &Wrench, p: &Vector3<f64>, w: &Matrix3<f64>) -> f64 {
+fn mahalanobis2(wrench: &Wrench, p: &Point3<f64>, w: &Matrix3<f64>) -> f64 {
     let r = wrench.torque_residual(p);
     r.dot(&(w * r))
 }
 
-/// The best RANSAC hypothesis, `None` when no pair passes the angle gate.
-fn ransac(wrenches: &[Wrench], candidates: &[usize], config: &RobustConfig) -> Option<Vector3<f64>> {
+/// Step 2: the best RANSAC hypothesis, `None` when no pair passes the angle gate.
+fn ransac(wrenches: &[Wrench], candidates: &[usize], config: &RobustConfig) -> Option<Point3<f64>> {
     let n_c = candidates.len();
     if n_c < 2 {
         return None;
@@ -482,7 +534,7 @@ fn ransac(wrenches: &[Wrench], candidates: &[usize], config: &RobustConfig) -> O
     let gate = config.inlier_chi2;
     let min_angle_rad = config.min_pair_angle_deg.to_radians();
     let mut rng = SplitMix64(config.seed);
-    let mut best: Option<(f64, Vector3<f64>)> = None;
+    let mut best: Option<(f64, Point3<f64>)> = None;
     let mut needed = config.ransac_iterations;
     let mut hypotheses = 0;
     // Draws that fail the angle gate count a tenth: bounded even when all forces are parallel.
@@ -542,7 +594,7 @@ fn ransac(wrenches: &[Wrench], candidates: &[usize], config: &RobustConfig) -> O
 fn update_weights(
     wrenches: &[Wrench],
     candidates: &[usize],
-    p: &Vector3<f64>,
+    p: &Point3<f64>,
     config: &RobustConfig,
     weights: &mut [f64],
 ) -> Result<()> {
@@ -558,7 +610,7 @@ fn update_weights(
 fn hard_weights(
     wrenches: &[Wrench],
     candidates: &[usize],
-    p: &Vector3<f64>,
+    p: &Point3<f64>,
     reject_d2: f64,
     noise: &NoiseModel,
     weights: &mut [f64],
@@ -596,7 +648,7 @@ fn weighted_solve(wrenches: &[Wrench], weights: &[f64], config: &lsq::LsqConfig)
 fn sandwich_covariance(
     wrenches: &[Wrench],
     weights: &[f64],
-    p: &Vector3<f64>,
+    p: &Point3<f64>,
     config: &RobustConfig,
 ) -> Result<Option<Matrix3<f64>>> {
     let noise = &config.lsq.noise;
@@ -668,7 +720,7 @@ mod tests {
             .collect()
     }
 
-    const TRUTH: Vector3<f64> = Vector3::new(0.02, -0.01, 0.13);
+    const TRUTH: Point3<f64> = Point3::new(0.02, -0.01, 0.13);
 
     #[test]
     fn the_covariance_follows_the_residuals_not_the_noise_model() {
@@ -696,10 +748,14 @@ mod tests {
             (40, 0.0),
             "all inside the gate at half their sd"
         );
-        let covariance = r.estimate.covariance.unwrap();
-        let honest = estimate(&ws, &config(true_noise)).unwrap().estimate.covariance.unwrap();
+        let covariance = r.estimate.covariance().unwrap();
+        let honest = estimate(&ws, &config(true_noise))
+            .unwrap()
+            .estimate
+            .covariance()
+            .unwrap();
         assert!((covariance - honest).norm() <= 1e-6 * honest.norm());
-        let model = lsq::estimate(&ws, &overstated.lsq).unwrap().covariance.unwrap();
+        let model = lsq::estimate(&ws, &overstated.lsq).unwrap().covariance().unwrap();
         let ratio = covariance.trace() / model.trace();
         assert!((ratio - 0.25).abs() < 0.1, "sandwich / model covariance {ratio}");
         assert!(SymmetricEigen::new(covariance).eigenvalues.min() > 0.0);
@@ -718,13 +774,13 @@ mod tests {
     fn sandwich_by_hand(
         ws: &[Wrench],
         weights: &[f64],
-        p: &Vector3<f64>,
+        p: &Point3<f64>,
         noise: &NoiseModel,
         bias_correction: bool,
     ) -> Matrix3<f64> {
         let sigma = noise.covariance();
         let mut b = nalgebra::Matrix3x6::zeros();
-        b.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-cross_matrix(p)));
+        b.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-cross_matrix(&p.coords)));
         b.fixed_view_mut::<3, 3>(0, 3).copy_from(&Matrix3::identity());
         let w = (b * sigma * b.transpose()).try_inverse().unwrap();
         let sf: Matrix3<f64> = sigma.fixed_view::<3, 3>(0, 0).into_owned();
@@ -745,7 +801,7 @@ mod tests {
             if bias_correction {
                 a -= eiv;
             }
-            let r = x.torque - p.cross(&x.force);
+            let r = x.torque - p.coords.cross(&x.force);
             h += omega * a;
             g += omega * omega * r.dot(&(w * r)) / 3.0 * a;
             n += 1.0;
@@ -786,9 +842,9 @@ mod tests {
             let r = estimate(&ws, &config).unwrap();
             assert_eq!((r.weights[3], r.weights[7]), (0.0, 0.0), "the outliers are dropped");
             assert_eq!(r.weights.iter().filter(|w| **w == 1.0).count(), 8);
-            let p = r.estimate.point.unwrap();
+            let p = r.estimate.point().unwrap();
             let expected = sandwich_by_hand(&ws, &r.weights, &p, &noise, bias_correction);
-            let reported = r.estimate.covariance.unwrap();
+            let reported = r.estimate.covariance().unwrap();
             assert!(
                 (reported - expected).norm() <= 1e-9 * expected.norm(),
                 "bias correction {bias_correction}: {reported} vs {expected}"
@@ -827,10 +883,10 @@ mod tests {
         assert!(sandwich_std > 2.4 * model_std, "{sandwich_std} vs model {model_std}");
         let strict = wide(1.7 * model_std);
         let lsq_fit = lsq::estimate(&ws, &strict.lsq).unwrap();
-        assert!(lsq_fit.point.is_some());
+        assert!(lsq_fit.point().is_some());
         let r = estimate(&ws, &strict).unwrap();
-        assert!(r.estimate.point.is_none() && r.estimate.covariance.is_none());
-        assert!(!r.estimate.diagnostics.observable);
+        assert!(r.estimate.point().is_none() && r.estimate.covariance().is_none());
+        assert!(!r.estimate.observable());
         assert!(r.estimate.diagnostics.weakest_std_m > strict.lsq.observability.max_std_m);
     }
 
@@ -855,7 +911,7 @@ mod tests {
             ..RobustConfig::new(model_noise)
         };
         let r = estimate(&ws, &open).unwrap();
-        let covariance = r.estimate.covariance.unwrap();
+        let covariance = r.estimate.covariance().unwrap();
         let eigen = SymmetricEigen::new(covariance);
         let largest = eigen.eigenvalues.max();
         let d = &r.estimate.diagnostics;
@@ -887,10 +943,10 @@ mod tests {
             },
             ..open
         };
-        assert!(lsq::estimate(&ws, &strict.lsq).unwrap().point.is_some());
+        assert!(lsq::estimate(&ws, &strict.lsq).unwrap().point().is_some());
         let r = estimate(&ws, &strict).unwrap();
-        assert!(r.estimate.point.is_none() && r.estimate.covariance.is_none());
-        assert!(!r.estimate.diagnostics.observable);
+        assert!(r.estimate.point().is_none() && r.estimate.covariance().is_none());
+        assert!(!r.estimate.observable());
     }
 
     #[test]
@@ -926,7 +982,7 @@ mod tests {
             "without the gate the residual keeps them: {:?}",
             ungated.weights
         );
-        assert!(gated.estimate.point.is_some());
+        assert!(gated.estimate.point().is_some());
         // Every sample twisted: the gate is skipped rather than leaving nothing.
         let mut twisted = ws.clone();
         for w in twisted.iter_mut() {
@@ -1146,7 +1202,7 @@ mod tests {
         ws.insert(2, Wrench::default());
         ws.push(Wrench::default());
         let r = estimate(&ws, &RobustConfig::new(noise)).unwrap();
-        assert!(r.estimate.point.is_none());
+        assert!(r.estimate.point().is_none());
         assert_eq!(r.weights, vec![1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0]);
         assert_eq!(r.inliers, 5);
         assert!((r.outlier_fraction - 2.0 / 7.0).abs() < 1e-15);
@@ -1160,12 +1216,12 @@ mod tests {
         // covariance.
         let noise = NoiseModel::isotropic(0.02, 0.002).unwrap();
         let config = RobustConfig::new(noise);
-        let ws = exact_wrenches(&Vector3::zeros(), &cone(20, 30.0));
+        let ws = exact_wrenches(&Point3::origin(), &cone(20, 30.0));
         let r = estimate(&ws, &config).unwrap();
-        assert_eq!(r.estimate.point, Some(Vector3::zeros()));
-        let model = lsq::estimate(&ws, &config.lsq).unwrap().covariance.unwrap();
-        assert!((r.estimate.covariance.unwrap() - model).norm() <= 1e-12 * model.norm());
-        assert!(r.estimate.diagnostics.observable);
+        assert_eq!(r.estimate.point(), Some(Point3::origin()));
+        let model = lsq::estimate(&ws, &config.lsq).unwrap().covariance().unwrap();
+        assert!((r.estimate.covariance().unwrap() - model).norm() <= 1e-12 * model.norm());
+        assert!(r.estimate.observable());
     }
 
     #[test]
@@ -1187,7 +1243,7 @@ mod tests {
             let forces: Vec<Vector3<f64>> = cone(30, 80.0).iter().map(|f| rotation * f).collect();
             let ws = sampler.add_all(&mut rng, &exact_wrenches(&TRUTH, &forces));
             let r = estimate(&ws, &RobustConfig::new(noise)).unwrap();
-            let covariance = r.estimate.covariance.unwrap();
+            let covariance = r.estimate.covariance().unwrap();
             let eigen = SymmetricEigen::new(covariance);
             let largest = eigen.eigenvalues.max();
             not_first += usize::from(eigen.eigenvalues.imax() != 0);
@@ -1231,7 +1287,7 @@ mod tests {
         assert!(r.weights.iter().all(|w| *w > 0.0), "{:?}", r.weights);
         // Two samples fix the point (3 degrees of freedom left), with a
         // sandwich covariance of their 6 residuals.
-        assert!(r.estimate.point.is_some() && r.estimate.covariance.is_some());
+        assert!(r.estimate.point().is_some() && r.estimate.covariance().is_some());
     }
 
     #[test]

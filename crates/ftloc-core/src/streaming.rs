@@ -58,7 +58,7 @@
 //! * L. Ljung, T. Söderström, *Theory and Practice of Recursive
 //!   Identification*, MIT Press, 1983 (exponential forgetting).
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Point3, Vector3};
 
 use crate::contact::{ContactFlag, ContactFlags, ContactResult};
 use crate::error::{CoreError, Result};
@@ -618,7 +618,7 @@ impl StreamingEstimator {
             if fresh {
                 self.since_solve = 0;
                 let start = if self.config.warm_start {
-                    self.current.and_then(|e| e.point)
+                    self.current.and_then(|e| e.point())
                 } else {
                     None
                 };
@@ -711,19 +711,22 @@ impl StreamingEstimator {
 
     /// A running solve: the moments of `w - r` with the pre-contact level's
     /// share of the covariance.
-    fn running(&self, moments: &WrenchMoments, slot: &Slot, start: Option<Vector3<f64>>) -> Option<Estimate> {
+    fn running(&self, moments: &WrenchMoments, slot: &Slot, start: Option<Point3<f64>>) -> Option<Estimate> {
         let config = &self.config.lsq;
         // The weight at the point serves the baseline's share too (the same
         // noise model in both).
         let (mut e, weight) =
             lsq::solve_warm_weighted(moments, config, start.as_ref(), WARM_STEP_TOLERANCE_SIGMA).ok()?;
         if !slot.open_at_start
-            && let Some(c) = e.covariance
-            && let Some(extra) =
-                lsq::baseline_covariance_weighted(&weight, &c, &moments.force_sum(), slot.reference_samples)
-            && let Some(cov) = e.covariance.as_mut()
+            && let Some(fix) = e.fix.as_mut()
+            && let Some(extra) = lsq::baseline_covariance_weighted(
+                &weight,
+                &fix.covariance,
+                &moments.force_sum(),
+                slot.reference_samples,
+            )
         {
-            *cov += extra;
+            fix.covariance += extra;
         }
         Some(e)
     }
@@ -753,10 +756,13 @@ impl StreamingEstimator {
         let mut flags = ContactFlags::empty();
         if scale > 1.0 {
             flags.insert(ContactFlag::ModelMismatch);
-            estimate.covariance = estimate.covariance.map(|c| c * scale);
+            if let Some(fix) = estimate.fix.as_mut() {
+                fix.covariance *= scale;
+            }
         }
         // Each level's share of the covariance.
-        if let (Some(p), Some(c)) = (estimate.point, estimate.covariance) {
+        if let Some(fix) = estimate.fix.as_mut() {
+            let (p, c) = (fix.point, fix.covariance);
             let force_sum = moments.force_sum();
             let tf = slot.sums.rebased_time_first(&g, &h);
             let tau_force = Vector3::new(tf[0], tf[1], tf[2]);
@@ -771,7 +777,7 @@ impl StreamingEstimator {
                 }
             }
             if total.iter().all(|x| x.is_finite()) {
-                estimate.covariance = Some(total);
+                fix.covariance = total;
             }
         }
         if open_at_start || slot.open_at_start {
@@ -813,9 +819,9 @@ impl StreamingEstimator {
 
 /// Distance (m) from `point` to an estimate's point, infinite when the
 /// estimate has none: a helper for latency studies.
-pub fn point_error_m(estimate: Option<&Estimate>, point: &Vector3<f64>) -> f64 {
+pub fn point_error_m(estimate: Option<&Estimate>, point: &Point3<f64>) -> f64 {
     estimate
-        .and_then(|e| e.point)
+        .and_then(|e| e.point())
         .map_or(f64::INFINITY, |p| (p - point).norm())
 }
 

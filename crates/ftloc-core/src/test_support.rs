@@ -2,7 +2,7 @@
 //! Gaussian wrench noise drawn from a [`NoiseModel`] (the integration tests
 //! have their own copy in `tests/common`, which cannot be shared with them).
 
-use nalgebra::{Cholesky, Matrix6, Vector3, Vector6};
+use nalgebra::{Cholesky, Matrix6, Point3, Vector3, Vector6};
 
 use crate::noise::NoiseModel;
 use crate::wrench::Wrench;
@@ -60,6 +60,6 @@ impl NoiseSampler {
 }
 
 /// The noise-free wrenches of point forces `forces` at `point`.
-pub(crate) fn exact_wrenches(point: &Vector3<f64>, forces: &[Vector3<f64>]) -> Vec<Wrench> {
+pub(crate) fn exact_wrenches(point: &Point3<f64>, forces: &[Vector3<f64>]) -> Vec<Wrench> {
     forces.iter().map(|f| Wrench::from_point_force(point, f)).collect()
 }

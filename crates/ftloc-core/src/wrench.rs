@@ -18,7 +18,7 @@
 //! (the torque about B's origin of a force acting at `x_b` is
 //! `x_b × f_b = (R x_a + t) × R f_a = R (x_a × f_a) + t × f_b`).
 
-use nalgebra::{Isometry3, Vector3, Vector6};
+use nalgebra::{Isometry3, Point3, Vector3, Vector6};
 
 use crate::error::{Result, ensure_finite};
 
@@ -40,10 +40,10 @@ impl Wrench {
 
     /// The wrench of a pure point force `force` applied at `point`:
     /// torque `point × force`.
-    pub fn from_point_force(point: &Vector3<f64>, force: &Vector3<f64>) -> Self {
+    pub fn from_point_force(point: &Point3<f64>, force: &Vector3<f64>) -> Self {
         Self {
             force: *force,
-            torque: point.cross(force),
+            torque: point.coords.cross(force),
         }
     }
 
@@ -83,8 +83,8 @@ impl Wrench {
 
     /// The torque residual `m - p × f` of this wrench for a candidate contact
     /// point `p`; zero for an exact point contact at `p`.
-    pub fn torque_residual(&self, point: &Vector3<f64>) -> Vector3<f64> {
-        self.torque - point.cross(&self.force)
+    pub fn torque_residual(&self, point: &Point3<f64>) -> Vector3<f64> {
+        self.torque - point.coords.cross(&self.force)
     }
 }
 
@@ -122,7 +122,7 @@ mod tests {
 
     #[test]
     fn change_of_frame_moves_the_contact_point_with_the_frame() {
-        let point_in_a = Vector3::new(0.01, -0.02, 0.15);
+        let point_in_a = Point3::new(0.01, -0.02, 0.15);
         let force_in_a = Vector3::new(1.0, 2.0, -3.0);
         let w_a = Wrench::from_point_force(&point_in_a, &force_in_a);
         let b_from_a = Isometry3::from_parts(
@@ -130,8 +130,8 @@ mod tests {
             UnitQuaternion::from_euler_angles(0.3, -0.7, 1.1),
         );
         let w_b = w_a.transformed(&b_from_a);
-        let point_in_b = b_from_a * nalgebra::Point3::from(point_in_a);
-        let expected = Wrench::from_point_force(&point_in_b.coords, &(b_from_a.rotation * force_in_a));
+        let point_in_b = b_from_a * point_in_a;
+        let expected = Wrench::from_point_force(&point_in_b, &(b_from_a.rotation * force_in_a));
         assert_relative_eq!(w_b.force, expected.force, epsilon = 1e-12);
         assert_relative_eq!(w_b.torque, expected.torque, epsilon = 1e-12);
     }

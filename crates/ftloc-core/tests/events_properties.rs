@@ -81,7 +81,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use ftloc_core::noise_estimate::MAD_TO_SIGMA;
 use ftloc_core::{ContactLocator, ContactResult, EventConfig, LocateConfig, Method, NoiseModel, Sample, Wrench};
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{Matrix3, Point3, Vector3, Vector6};
 use pipeline_common::{CHI2_3_Q9999, Contact, LogBuilder, Profile, Rng, Sensor};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
@@ -113,7 +113,7 @@ fn log_builder(seed: u64) -> LogBuilder {
     let mut end = t;
     let mut presses = Vec::new();
     for _ in 0..contacts {
-        let point = Vector3::new(
+        let point = Point3::new(
             0.04 * (rng.uniform() - 0.5),
             0.04 * (rng.uniform() - 0.5),
             0.08 + 0.12 * rng.uniform(),
@@ -211,7 +211,7 @@ fn clean(seed: u64, method: Method) -> Arc<Clean> {
 
 /// `max_i λmax(H^-½ Jᵢᵀ W Jᵢ H^-½)`, `Jᵢ = [fᵢ]×`, `H = Σ Jᵢᵀ W Jᵢ`,
 /// `W = Σr(p)⁻¹` (module docs).
-fn max_leverage(forces: &[Vector3<f64>], point: &Vector3<f64>, noise: &NoiseModel) -> f64 {
+fn max_leverage(forces: &[Vector3<f64>], point: &Point3<f64>, noise: &NoiseModel) -> f64 {
     let w = noise
         .residual_covariance(point)
         .try_inverse()
@@ -324,9 +324,9 @@ fn check_burst(seed: u64, first: usize, hits: &[Hit], method: Method) -> Result<
     let edge = (EDGE_SAMPLES * dt).max(EventConfig::default().min_quiet_secs) + dt + 1e-9;
     for (k, (a, b)) in clean.run.results.iter().zip(&spiked.results).enumerate() {
         if std::env::var_os("FTLOC_PROPERTY_STATS").is_some() {
-            let d = b.estimate.point.zip(a.estimate.point).map(|(q, p)| q - p);
+            let d = b.estimate.point().zip(a.estimate.point()).map(|(q, p)| q - p);
             let moved = d
-                .zip(a.estimate.covariance)
+                .zip(a.estimate.covariance())
                 .map(|(d, c)| d.dot(&(c.try_inverse().unwrap() * d)).sqrt());
             let h = clean.h_max[k];
             eprintln!(
@@ -350,9 +350,9 @@ fn check_burst(seed: u64, first: usize, hits: &[Hit], method: Method) -> Result<
             b.t_start,
             b.t_end
         );
-        let (Some(p), Some(q), Some(c)) = (a.estimate.point, b.estimate.point, a.estimate.covariance) else {
+        let (Some(p), Some(q), Some(c)) = (a.estimate.point(), b.estimate.point(), a.estimate.covariance()) else {
             prop_assert!(
-                a.estimate.point.is_none() && b.estimate.point.is_none(),
+                a.estimate.point().is_none() && b.estimate.point().is_none(),
                 "{}: event {} observable in one run only",
                 what,
                 k

@@ -12,13 +12,13 @@
 mod common;
 
 use common::{NoiseSampler, Rng, cone_forces, exact_wrenches};
-use ftloc_core::estimate::{Diagnostics, Estimate};
+use ftloc_core::estimate::{Diagnostics, Estimate, PointFix};
 use ftloc_core::line::LineOfAction;
 use ftloc_core::lsq::{self, LsqConfig};
 use ftloc_core::noise::{NoiseModel, residual_map};
 use ftloc_core::wrench::skew;
 use ftloc_core::{Wrench, WrenchMoments};
-use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector3};
+use nalgebra::{Matrix3, Matrix6, Point3, SymmetricEigen, Vector3};
 
 /// The original `lsq::solve` (before the closed-form rewrite), verbatim up to
 /// error handling.
@@ -54,7 +54,7 @@ fn reference_solve(moments: &WrenchMoments, config: &LsqConfig) -> Estimate {
     if geometry_ok {
         for _ in 0..config.gls_iterations {
             let Some(p) = point else { break };
-            let Some(w) = noise.residual_covariance(&p).try_inverse() else {
+            let Some(w) = noise.residual_covariance(&Point3::from(p)).try_inverse() else {
                 break;
             };
             weight = 0.5 * (w + w.transpose());
@@ -83,10 +83,10 @@ fn reference_solve(moments: &WrenchMoments, config: &LsqConfig) -> Estimate {
         system = NormalSystem::build(&sff, &sfm, &weight, noise, eiv);
         (None, None, system.solve_without(&direction))
     };
-    let b = residual_map(&on_line);
+    let b = residual_map(&Point3::from(on_line));
     let rss = (b * s * b.transpose()).trace();
     let chi_weight = noise
-        .residual_covariance(&on_line)
+        .residual_covariance(&Point3::from(on_line))
         .try_inverse()
         .unwrap_or_else(Matrix3::zeros);
     let chi_square = (chi_weight * b * s * b.transpose()).trace();
@@ -96,16 +96,17 @@ fn reference_solve(moments: &WrenchMoments, config: &LsqConfig) -> Estimate {
         0.0
     };
     Estimate {
-        point,
-        covariance,
+        fix: point.zip(covariance).map(|(p, covariance)| PointFix {
+            point: Point3::from(p),
+            covariance,
+        }),
         line: LineOfAction {
-            point: on_line - direction * on_line.dot(&direction),
+            point: Point3::from(on_line - direction * on_line.dot(&direction)),
             direction,
             pitch_m: mean_pitch_m,
         },
         diagnostics: Diagnostics {
             samples: moments.count(),
-            observable,
             spread_deg,
             min_information,
             weakest_std_m,
@@ -242,13 +243,13 @@ fn same_axis(a: &Vector3<f64>, b: &Vector3<f64>, what: &str, case: &str) {
 /// an eigen-plane), judged from the reported information and the line.
 fn compare(fast: &Estimate, slow: &Estimate, case: &str) {
     let (f, s) = (&fast.diagnostics, &slow.diagnostics);
-    assert_eq!(f.observable, s.observable, "{case}: observable");
-    assert_eq!(fast.point.is_some(), slow.point.is_some(), "{case}: point");
+    assert_eq!(fast.observable(), slow.observable(), "{case}: observable");
+    assert_eq!(fast.point().is_some(), slow.point().is_some(), "{case}: point");
     assert_eq!(f.samples, s.samples);
-    if let (Some(p), Some(q)) = (fast.point, slow.point) {
-        close_vec(&p, &q, "point", case);
+    if let (Some(p), Some(q)) = (fast.point(), slow.point()) {
+        close_vec(&p.coords, &q.coords, "point", case);
     }
-    if let (Some(c), Some(d)) = (fast.covariance, slow.covariance) {
+    if let (Some(c), Some(d)) = (fast.covariance(), slow.covariance()) {
         assert!(
             (c - d).norm() <= REL * d.norm(),
             "{case}: covariance {c} vs reference {d}"
@@ -282,7 +283,7 @@ fn compare(fast: &Estimate, slow: &Estimate, case: &str) {
     close_vec(&fast.line.direction, &slow.line.direction, "line direction", case);
     // The line point is compared relative to the line's scale (its distance
     // from the origin, or at least a millimetre).
-    let scale = slow.line.point.norm().max(1e-3);
+    let scale = slow.line.point.coords.norm().max(1e-3);
     assert!(
         (fast.line.point - slow.line.point).norm() <= REL * scale,
         "{case}: line point {} vs reference {}",
@@ -358,7 +359,7 @@ fn matches_the_reference_on_well_conditioned_data() {
                 let fast = lsq::solve(&m, &config).unwrap();
                 let slow = reference_solve(&m, &config);
                 let case = format!("noise {k} config {c} trial {trial} (n {n}, cone {cone_deg:.1} deg)");
-                observable += usize::from(slow.diagnostics.observable);
+                observable += usize::from(slow.observable());
                 compare(&fast, &slow, &case);
             }
         }
@@ -389,14 +390,15 @@ fn matches_the_reference_on_nearly_parallel_forces() {
             if (spread - config.observability.min_spread_deg).abs() < 1e-6 {
                 continue;
             }
-            seen[usize::from(slow.diagnostics.observable)] += 1;
+            seen[usize::from(slow.observable())] += 1;
             assert_eq!(
-                fast.diagnostics.observable, slow.diagnostics.observable,
+                fast.observable(),
+                slow.observable(),
                 "{case}: observable (spread {spread})"
             );
-            assert_eq!(fast.point.is_some(), slow.point.is_some(), "{case}");
+            assert_eq!(fast.point().is_some(), slow.point().is_some(), "{case}");
             close_vec(&fast.line.direction, &slow.line.direction, "line direction", &case);
-            let scale = slow.line.point.norm().max(1e-3);
+            let scale = slow.line.point.coords.norm().max(1e-3);
             assert!(
                 (fast.line.point - slow.line.point).norm() <= REL * scale,
                 "{case}: line point {} vs {}",
@@ -413,8 +415,8 @@ fn matches_the_reference_on_nearly_parallel_forces() {
                 "{case}: spread_deg {} vs reference {spread}",
                 fast.diagnostics.spread_deg
             );
-            if let (Some(p), Some(q)) = (fast.point, slow.point) {
-                close_vec(&p, &q, "point", &case);
+            if let (Some(p), Some(q)) = (fast.point(), slow.point()) {
+                close_vec(&p.coords, &q.coords, "point", &case);
             }
         }
     }

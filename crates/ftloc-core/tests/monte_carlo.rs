@@ -7,12 +7,12 @@ mod common;
 
 use common::{NoiseSampler, Rng, cone_forces, exact_wrenches, mean_and_standard_error};
 use ftloc_core::{NoiseModel, lsq, robust};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 /// One fixed geometry, fresh forces and noise per trial: 20 samples, 20° cone,
 /// 4–8 N, contact 0.15 m from the sensor; force noise 2 % of the force.
 struct Scene {
-    truth: Vector3<f64>,
+    truth: Point3<f64>,
     axis: Vector3<f64>,
     noise: NoiseModel,
 }
@@ -22,7 +22,7 @@ const SAMPLES: usize = 20;
 
 fn scene() -> Scene {
     Scene {
-        truth: Vector3::new(0.03, -0.02, 0.145),
+        truth: Point3::new(0.03, -0.02, 0.145),
         axis: Vector3::new(0.3, 0.1, -1.0),
         noise: NoiseModel::per_axis(Vector3::new(0.12, 0.12, 0.15), Vector3::new(0.004, 0.004, 0.003)).unwrap(),
     }
@@ -38,7 +38,7 @@ fn errors(config: &lsq::LsqConfig, seed: u64) -> (Vec<Vector3<f64>>, Vec<f64>) {
         let forces = cone_forces(&mut rng, SAMPLES, &s.axis, 20f64.to_radians(), 4.0, 8.0);
         let ws = sampler.add_all(&mut rng, &exact_wrenches(&s.truth, &forces));
         let e = lsq::estimate(&ws, config).unwrap();
-        errs.push(e.point.expect("observable") - s.truth);
+        errs.push(e.point().expect("observable") - s.truth);
         nees.push(e.nees(&s.truth).unwrap());
     }
     (errs, nees)
@@ -77,7 +77,7 @@ fn without_the_correction_the_estimate_is_pulled_toward_the_origin() {
     let truth = scene().truth;
     let radial: Vec<Vector3<f64>> = errs
         .iter()
-        .map(|e| Vector3::repeat(e.dot(&truth.normalize())))
+        .map(|e| Vector3::repeat(e.dot(&truth.coords.normalize())))
         .collect();
     let (mean, se) = mean_and_standard_error(&radial);
     eprintln!(

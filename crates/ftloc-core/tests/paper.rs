@@ -9,7 +9,7 @@ use std::collections::HashSet;
 use common::{NoiseSampler, Rng, cone_forces, exact_wrenches};
 use ftloc_core::paper::{self, PaperConfig, PaperScore, ProjectionPlane, intersect_pair};
 use ftloc_core::{LineOfAction, NoiseModel, Wrench, closest_points};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 /// The criterion exactly as the source prints it, for non-zero denominators.
 fn source_theta(plane: ProjectionPlane, f1: &Vector3<f64>, f2: &Vector3<f64>) -> f64 {
@@ -70,7 +70,7 @@ fn equals_the_exact_intersection_whichever_plane_it_picks() {
 
 #[test]
 fn zero_force_components_choose_the_meaningful_plane() {
-    let truth = Vector3::new(0.02, 0.05, 0.1);
+    let truth = Point3::new(0.02, 0.05, 0.1);
     // Fx1 = 0: its XOY and XOZ slopes are infinite, the other's are finite: θ = ∞ on XOY (first).
     let f1 = Vector3::new(0.0, 1.0, -2.0);
     let f2 = Vector3::new(1.0, 0.5, -2.0);
@@ -139,7 +139,7 @@ fn the_search_keeps_the_least_score_over_sequential_pairs() {
     let noise = NoiseModel::isotropic(0.05, 0.005).unwrap();
     let sampler = NoiseSampler::new(&noise);
     let mut rng = Rng::new(13);
-    let truth = Vector3::new(0.03, -0.01, 0.14);
+    let truth = Point3::new(0.03, -0.01, 0.14);
     let forces = cone_forces(&mut rng, 40, &Vector3::new(0.1, 0.2, -1.0), 0.5, 3.0, 12.0);
     let ws = sampler.add_all(&mut rng, &exact_wrenches(&truth, &forces));
     for stride in [1, 3, 20] {
@@ -147,7 +147,7 @@ fn the_search_keeps_the_least_score_over_sequential_pairs() {
         let best = paper::search(&ws, &config).unwrap().unwrap();
         assert_eq!(best.second_index, best.first_index + stride);
         // Brute force: the RMS residual of every sequential pair's candidate.
-        let rms = |p: &Vector3<f64>| {
+        let rms = |p: &Point3<f64>| {
             (ws.iter().map(|w| w.torque_residual(p).norm_squared()).sum::<f64>() / ws.len() as f64).sqrt()
         };
         let mut min = f64::INFINITY;
@@ -159,7 +159,7 @@ fn the_search_keeps_the_least_score_over_sequential_pairs() {
         assert!((best.score_nm - min).abs() <= 1e-12 * min, "stride {stride}");
         assert!((rms(&best.intersection.point) - best.score_nm).abs() <= 1e-12 * min);
         let estimate = paper::estimate(&ws, &config).unwrap();
-        assert_eq!(estimate.point, Some(best.intersection.point));
+        assert_eq!(estimate.point(), Some(best.intersection.point));
     }
     // The other reading of the score: the pair's own residual.
     let own = PaperConfig {

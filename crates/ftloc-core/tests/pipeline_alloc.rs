@@ -14,7 +14,7 @@ use ftloc_core::Wrench;
 use ftloc_core::events::{DetectorStatus, EventConfig, EventDetector};
 use ftloc_core::payload::{StaticPoseConfig, StaticPoseFinder};
 use ftloc_core::preprocess::LowPass;
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{Point3, UnitQuaternion, Vector3};
 use pipeline_common::{Contact, LogBuilder, Profile, Sensor};
 
 struct Counting;
@@ -71,9 +71,9 @@ fn count(f: impl FnOnce()) -> usize {
 fn the_per_sample_paths_never_allocate() {
     let sensor = Sensor::default();
     let mut log = LogBuilder::new(sensor, 3.0)
-        .contact(Contact::press(Vector3::new(0.01, 0.0, 0.12), 0.5, 0.5))
-        .contact(Contact::press(Vector3::new(0.0, 0.02, 0.15), 1.5, 0.3));
-    let mut impact = Contact::press(Vector3::new(0.0, 0.0, 0.1), 2.3, 0.03);
+        .contact(Contact::press(Point3::new(0.01, 0.0, 0.12), 0.5, 0.5))
+        .contact(Contact::press(Point3::new(0.0, 0.02, 0.15), 1.5, 0.3));
+    let mut impact = Contact::press(Point3::new(0.0, 0.0, 0.1), 2.3, 0.03);
     impact.profile = Profile::Impact { peak_n: 20.0 };
     log = log.contact(impact);
     log.spikes

@@ -7,7 +7,7 @@ mod pipeline_common;
 
 use ftloc_core::events::{DetectorStatus, EventConfig, EventDetector};
 use ftloc_core::{NoiseModel, Sample, Wrench};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 use pipeline_common::*;
 
 /// χ²(6) 0.9999 quantile.
@@ -127,7 +127,7 @@ fn assert_baseline_is_bias(e: &Event, sensor: &Sensor) {
 #[test]
 fn a_step_press_starts_and_ends_on_its_samples() {
     let sensor = Sensor::default();
-    let mut c = Contact::press(Vector3::new(0.01, -0.02, 0.15), 0.6, 0.8);
+    let mut c = Contact::press(Point3::new(0.01, -0.02, 0.15), 0.6, 0.8);
     c.profile = Profile::Press {
         peak_n: 10.0,
         ramp_secs: 0.0,
@@ -150,7 +150,7 @@ fn a_step_press_starts_and_ends_on_its_samples() {
 #[test]
 fn a_ramped_press_is_found_within_the_derived_window() {
     let sensor = Sensor::default();
-    let log = LogBuilder::new(sensor, 2.0).contact(Contact::press(Vector3::new(0.0, 0.03, 0.12), 0.5, 1.0));
+    let log = LogBuilder::new(sensor, 2.0).contact(Contact::press(Point3::new(0.0, 0.03, 0.12), 0.5, 1.0));
     let config = EventConfig::default();
     for seed in 10..15 {
         let events = detect(&log.build(seed), sensor.noise(), config);
@@ -165,7 +165,7 @@ fn the_baseline_comes_from_before_a_slow_onset() {
     // A 0.4 s ramp: a baseline tracked up to the first over-threshold sample
     // would hold part of the ramp.
     let sensor = Sensor::default();
-    let mut c = Contact::press(Vector3::new(0.02, 0.0, 0.1), 0.5, 1.2);
+    let mut c = Contact::press(Point3::new(0.02, 0.0, 0.1), 0.5, 1.2);
     c.profile = Profile::Press {
         peak_n: 5.0,
         ramp_secs: 0.4,
@@ -188,7 +188,7 @@ fn the_baseline_comes_from_before_a_slow_onset() {
 fn short_impacts_and_long_presses_are_both_single_events() {
     let sensor = Sensor::default();
     let config = EventConfig::default();
-    let mut impact = Contact::press(Vector3::new(0.0, 0.0, 0.2), 0.4, 0.03);
+    let mut impact = Contact::press(Point3::new(0.0, 0.0, 0.2), 0.4, 0.03);
     impact.profile = Profile::Impact { peak_n: 20.0 };
     let log = LogBuilder::new(sensor, 1.0).contact(impact);
     let events = detect(&log.build(31), sensor.noise(), config);
@@ -208,7 +208,7 @@ fn short_impacts_and_long_presses_are_both_single_events() {
     assert!((events[0].onset_secs - 0.4).abs() <= EARLY_SAMPLES * sensor.dt());
 
     // A 3 s press.
-    let log = LogBuilder::new(sensor, 4.0).contact(Contact::press(Vector3::new(0.0, 0.0, 0.2), 0.5, 3.0));
+    let log = LogBuilder::new(sensor, 4.0).contact(Contact::press(Point3::new(0.0, 0.0, 0.2), 0.5, 3.0));
     let events = detect(&log.build(33), sensor.noise(), config);
     assert_eq!(events.len(), 1);
     assert_event_matches(&events[0], &log, &config, 0.5);
@@ -218,7 +218,7 @@ fn short_impacts_and_long_presses_are_both_single_events() {
 fn quiet_gaps_longer_than_the_debounce_separate_events() {
     let sensor = Sensor::default();
     let config = EventConfig::default();
-    let p = Vector3::new(0.01, 0.01, 0.1);
+    let p = Point3::new(0.01, 0.01, 0.1);
     // 0.2 s gap (> min_quiet_secs = 0.015 s): two events.
     let log = LogBuilder::new(sensor, 2.0)
         .contact(Contact::press(p, 0.4, 0.4))
@@ -259,7 +259,7 @@ fn spikes_and_bursts_shorter_than_min_duration_are_dropped() {
     }
     assert!(detect(&log.build(51), sensor.noise(), config).is_empty());
     // A 3 ms burst (< 5 ms).
-    let mut burst = Contact::press(Vector3::new(0.0, 0.0, 0.1), 1.0, 0.003);
+    let mut burst = Contact::press(Point3::new(0.0, 0.0, 0.1), 1.0, 0.003);
     burst.profile = Profile::Press {
         peak_n: 10.0,
         ramp_secs: 0.0,
@@ -273,7 +273,7 @@ fn slow_drift_is_tracked_while_quiet() {
     let sensor = Sensor::default();
     let config = EventConfig::default();
     // 0.1 N/s and 0.004 N·m/s: 20 σ of drift over 10 s, 0.04 σ per baseline window.
-    let mut log = LogBuilder::new(sensor, 10.0).contact(Contact::press(Vector3::new(0.0, 0.02, 0.15), 8.0, 0.5));
+    let mut log = LogBuilder::new(sensor, 10.0).contact(Contact::press(Point3::new(0.0, 0.02, 0.15), 8.0, 0.5));
     log.drift_per_sec = (0.1, 0.004);
     let events = detect(&log.build(61), sensor.noise(), config);
     assert_eq!(events.len(), 1, "{events:?}");
@@ -288,7 +288,7 @@ fn low_rate_sensors_work_too() {
         ..Sensor::default()
     };
     let config = EventConfig::default();
-    let log = LogBuilder::new(sensor, 3.0).contact(Contact::press(Vector3::new(0.0, 0.0, 0.1), 1.5, 0.5));
+    let log = LogBuilder::new(sensor, 3.0).contact(Contact::press(Point3::new(0.0, 0.0, 0.1), 1.5, 0.5));
     let events = detect(&log.build(71), sensor.noise(), config);
     assert_eq!(events.len(), 1);
     assert_event_matches(&events[0], &log, &config, 1.5);
@@ -304,7 +304,7 @@ fn at_7khz_isolated_noise_samples_do_not_extend_the_end() {
         ..Sensor::default()
     };
     let config = EventConfig::default();
-    let mut impact = Contact::press(Vector3::new(0.0, 0.01, 0.15), 0.3, 0.03);
+    let mut impact = Contact::press(Point3::new(0.0, 0.01, 0.15), 0.3, 0.03);
     impact.profile = Profile::Impact { peak_n: 20.0 };
     let log = LogBuilder::new(sensor, 0.5).contact(impact);
     for seed in 0..20 {

@@ -12,14 +12,14 @@ use ftloc_core::pipeline::{
 };
 use ftloc_core::wrench::skew;
 use ftloc_core::{NoiseModel, Sample, Wrench};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Point3, Vector3};
 use pipeline_common::*;
 
 /// The bound on the covariance of the point from one event's differences:
 /// the Cramér–Rao bound of its noise-free forces, `C = H⁻¹`, plus the effect
 /// of the baseline's noise, common to all samples of the event:
 /// `J (Σ/n_b) Jᵀ`, `J = -C [Σ fᵢ]×ᵀ W B(p)`.
-fn bound(forces: &[Vector3<f64>], point: &Vector3<f64>, noise: &NoiseModel, baseline_samples: f64) -> Matrix3<f64> {
+fn bound(forces: &[Vector3<f64>], point: &Point3<f64>, noise: &NoiseModel, baseline_samples: f64) -> Matrix3<f64> {
     let c = lsq::cramer_rao_bound(forces, point, noise).unwrap().unwrap();
     let sum: Vector3<f64> = forces.iter().sum();
     let w = noise.residual_covariance(point).try_inverse().unwrap();
@@ -34,8 +34,8 @@ fn one(samples: &[Sample], config: &LocateConfig) -> (ContactResult, Vec<String>
 }
 
 /// A point in a 4 cm × 4 cm × (8..20 cm) tool volume.
-fn random_point(rng: &mut Rng) -> Vector3<f64> {
-    Vector3::new(
+fn random_point(rng: &mut Rng) -> Point3<f64> {
+    Point3::new(
         0.04 * (rng.uniform() - 0.5),
         0.04 * (rng.uniform() - 0.5),
         0.08 + 0.12 * rng.uniform(),
@@ -64,7 +64,7 @@ fn nees_trials(method: Method, lowpass_hz: Option<f64>, trials: usize, seed: u64
         assert!(warnings.is_empty(), "{warnings:?}");
         assert!(r.flags.is_empty(), "trial {trial}: {:?}", r.flags);
         let e = &r.estimate;
-        let p = e.point.expect("observable");
+        let p = e.point().expect("observable");
         let c_bound = bound(
             &log.contact_forces(0, 0.0),
             &point,
@@ -78,7 +78,7 @@ fn nees_trials(method: Method, lowpass_hz: Option<f64>, trials: usize, seed: u64
             "{method} trial {trial}: error {err:?} outside the bound ({in_bound})"
         );
         nees_sum += e.nees(&point).unwrap();
-        efficiency.push(e.covariance.unwrap().trace() / c_bound.trace());
+        efficiency.push(e.covariance().unwrap().trace() / c_bound.trace());
     }
     let mean = nees_sum / trials as f64;
     let se = (6.0 / trials as f64).sqrt();
@@ -112,7 +112,7 @@ fn a_low_pass_filter_keeps_the_covariance_honest() {
 
 #[test]
 fn the_paper_method_runs_on_every_event() {
-    let log = LogBuilder::new(Sensor::default(), 1.2).contact(Contact::press(Vector3::new(0.01, 0.0, 0.12), 0.5, 0.4));
+    let log = LogBuilder::new(Sensor::default(), 1.2).contact(Contact::press(Point3::new(0.01, 0.0, 0.12), 0.5, 0.4));
     let config = LocateConfig {
         method: Method::Paper,
         ..LocateConfig::default()
@@ -120,10 +120,10 @@ fn the_paper_method_runs_on_every_event() {
     let (r, _) = one(&log.build(4), &config);
     // The source's covariance is of its winning consecutive pair: either it
     // fixes the point (then honestly) or it says it cannot.
-    if let Some(nees) = r.estimate.nees(&Vector3::new(0.01, 0.0, 0.12)) {
+    if let Some(nees) = r.estimate.nees(&Point3::new(0.01, 0.0, 0.12)) {
         assert!(nees < CHI2_3_Q9999);
     } else {
-        assert!(!r.estimate.diagnostics.observable);
+        assert!(!r.estimate.observable());
     }
 }
 
@@ -131,7 +131,7 @@ fn the_paper_method_runs_on_every_event() {
 fn robust_survives_bursts_inside_the_event() {
     // Bursts of 6 samples: too long for the spike filter (3 at 1 kHz), so
     // they reach the estimators; the robust one rejects them.
-    let point = Vector3::new(0.0, 0.015, 0.13);
+    let point = Point3::new(0.0, 0.015, 0.13);
     let mut log = LogBuilder::new(Sensor::default(), 1.2).contact(Contact::press(point, 0.5, 0.4));
     let dt = Sensor::default().dt();
     for k in 0..12 {
@@ -150,7 +150,7 @@ fn robust_survives_bursts_inside_the_event() {
         &Sensor::default().noise(),
         robust.baseline.effective_samples(),
     );
-    let err = robust.estimate.point.unwrap() - point;
+    let err = robust.estimate.point().unwrap() - point;
     assert!(
         err.dot(&(c_bound.try_inverse().unwrap() * err)) < CHI2_3_Q9999,
         "{err:?}"
@@ -163,7 +163,7 @@ fn robust_survives_bursts_inside_the_event() {
         },
     )
     .0;
-    let lsq_err = lsq.estimate.point.map_or(f64::INFINITY, |p| (p - point).norm());
+    let lsq_err = lsq.estimate.point().map_or(f64::INFINITY, |p| (p - point).norm());
     assert!(lsq_err > 3.0 * err.norm(), "robust {} vs lsq {lsq_err}", err.norm());
 }
 
@@ -171,7 +171,7 @@ fn robust_survives_bursts_inside_the_event() {
 fn single_sample_spikes_never_reach_an_estimator() {
     // The same spikes one sample each: the spike filter removes them, so even
     // least squares stays within the bound, and they are counted.
-    let point = Vector3::new(0.0, 0.015, 0.13);
+    let point = Point3::new(0.0, 0.015, 0.13);
     let mut log = LogBuilder::new(Sensor::default(), 1.2).contact(Contact::press(point, 0.5, 0.4));
     for k in 0..12 {
         log.spikes.push((
@@ -195,7 +195,7 @@ fn single_sample_spikes_never_reach_an_estimator() {
             &Sensor::default().noise(),
             r.baseline.effective_samples(),
         );
-        let err = r.estimate.point.unwrap() - point;
+        let err = r.estimate.point().unwrap() - point;
         assert!(
             err.dot(&(c_bound.try_inverse().unwrap() * err)) < CHI2_3_Q9999,
             "{method}: {err:?}"
@@ -207,14 +207,14 @@ fn single_sample_spikes_never_reach_an_estimator() {
 fn a_second_contact_or_a_torsion_is_flagged() {
     let sensor = Sensor::default();
     // Torsion: 5 mm of pitch (a soft finger twisting).
-    let mut twisted = Contact::press(Vector3::new(0.0, 0.0, 0.12), 0.5, 0.4);
+    let mut twisted = Contact::press(Point3::new(0.0, 0.0, 0.12), 0.5, 0.4);
     twisted.torsion_m = 0.005;
     let log = LogBuilder::new(sensor, 1.2).contact(twisted);
     let (r, _) = one(&log.build(6), &LocateConfig::default());
     assert!(r.flags.contains(ContactFlag::SecondContactOrTorsion), "{r:?}");
     // Two contacts 6 cm apart, the second starting later.
-    let a = Contact::press(Vector3::new(0.03, 0.0, 0.12), 0.5, 0.5);
-    let mut b = Contact::press(Vector3::new(-0.03, 0.0, 0.12), 0.65, 0.3);
+    let a = Contact::press(Point3::new(0.03, 0.0, 0.12), 0.5, 0.5);
+    let mut b = Contact::press(Point3::new(-0.03, 0.0, 0.12), 0.65, 0.3);
     b.axis = Vector3::new(0.3, 0.0, -1.0);
     let log = LogBuilder::new(sensor, 1.5).contact(a).contact(b);
     for method in [Method::Lsq, Method::Robust] {
@@ -233,7 +233,7 @@ fn a_second_contact_or_a_torsion_is_flagged() {
 
 #[test]
 fn nan_samples_are_skipped_and_counted() {
-    let point = Vector3::new(0.01, -0.01, 0.1);
+    let point = Point3::new(0.01, -0.01, 0.1);
     let log = LogBuilder::new(Sensor::default(), 1.2).contact(Contact::press(point, 0.5, 0.4));
     let mut samples = log.build(8);
     for i in [100usize, 600, 601, 700] {
@@ -253,7 +253,7 @@ fn nan_samples_are_skipped_and_counted() {
 #[test]
 fn the_estimated_noise_is_close_to_the_truth_and_gives_the_same_events() {
     let sensor = Sensor::default();
-    let point = Vector3::new(0.0, 0.01, 0.15);
+    let point = Point3::new(0.0, 0.01, 0.15);
     let log = LogBuilder::new(sensor, 1.5).contact(Contact::press(point, 0.6, 0.5));
     let samples = log.build(9);
     let mut locator = ContactLocator::new(LocateConfig::default()).unwrap();
@@ -285,7 +285,7 @@ fn the_estimated_noise_is_close_to_the_truth_and_gives_the_same_events() {
 
 #[test]
 fn a_log_that_starts_inside_a_contact_is_warned_about() {
-    let mut c = Contact::press(Vector3::new(0.0, 0.0, 0.1), 0.0, 0.6);
+    let mut c = Contact::press(Point3::new(0.0, 0.0, 0.1), 0.0, 0.6);
     c.profile = Profile::Press {
         peak_n: 10.0,
         ramp_secs: 0.0,
@@ -303,7 +303,7 @@ fn several_events_in_the_start_up_window_all_come_out_in_order() {
     let sensor = Sensor::default();
     let mut log = LogBuilder::new(sensor, 0.6);
     for (k, start) in [0.1, 0.2].iter().enumerate() {
-        let mut impact = Contact::press(Vector3::new(0.0, 0.01 * k as f64, 0.15), *start, 0.03);
+        let mut impact = Contact::press(Point3::new(0.0, 0.01 * k as f64, 0.15), *start, 0.03);
         impact.profile = Profile::Impact { peak_n: 20.0 };
         log = log.contact(impact);
     }
@@ -328,7 +328,7 @@ fn several_events_in_the_start_up_window_all_come_out_in_order() {
 #[test]
 fn long_events_are_decimated_and_saturation_is_flagged() {
     let sensor = Sensor::default();
-    let point = Vector3::new(0.01, 0.0, 0.12);
+    let point = Point3::new(0.01, 0.0, 0.12);
     let log = LogBuilder::new(sensor, 1.5).contact(Contact::press(point, 0.5, 0.6));
     let samples = log.build(12);
     let config = LocateConfig {
@@ -354,7 +354,7 @@ fn long_events_are_decimated_and_saturation_is_flagged() {
 
 #[test]
 fn an_event_open_at_the_end_of_the_log_is_closed_and_flagged() {
-    let point = Vector3::new(0.0, 0.0, 0.12);
+    let point = Point3::new(0.0, 0.0, 0.12);
     let log = LogBuilder::new(Sensor::default(), 1.0).contact(Contact::press(point, 0.5, 1.0));
     let (r, _) = one(&log.build(13), &LocateConfig::default());
     assert!(r.flags.contains(ContactFlag::OpenAtEnd));
@@ -367,7 +367,7 @@ fn extra_noise_during_contact_is_flagged_and_the_covariance_scaled() {
     // contact, which the (quiet-start) noise model does not know. Residual
     // scale ≈ 1 + 3² = 10 on the torque part.
     let sensor = Sensor::default();
-    let point = Vector3::new(0.01, -0.01, 0.13);
+    let point = Point3::new(0.01, -0.01, 0.13);
     let log = LogBuilder::new(sensor, 1.2).contact(Contact::press(point, 0.5, 0.4));
     for (seed, method) in [(14, Method::Lsq), (15, Method::Robust)] {
         let mut samples = log.build(seed);

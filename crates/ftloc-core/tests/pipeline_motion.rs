@@ -14,7 +14,7 @@ use ftloc_core::payload::STANDARD_GRAVITY_WORLD;
 use ftloc_core::pipeline::{LocateConfig, Method, locate_all};
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator};
 use ftloc_core::{ContactResult, ImuReading, Payload, Sample, Wrench};
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3};
 use pipeline_common::{CHI2_3_Q9999, Contact, Rng, Sensor};
 
 fn tool() -> Payload {
@@ -161,9 +161,9 @@ fn log(motion: Motion, contacts: &[Contact], imu: bool, seed: u64) -> Vec<Sample
 
 fn presses() -> Vec<Contact> {
     vec![
-        Contact::press(Vector3::new(0.01, 0.0, 0.15), 1.0, 0.5),
-        Contact::press(Vector3::new(-0.02, 0.015, 0.12), 2.5, 0.5),
-        Contact::press(Vector3::new(0.0, -0.02, 0.17), 4.0, 0.5),
+        Contact::press(Point3::new(0.01, 0.0, 0.15), 1.0, 0.5),
+        Contact::press(Point3::new(-0.02, 0.015, 0.12), 2.5, 0.5),
+        Contact::press(Point3::new(0.0, -0.02, 0.17), 4.0, 0.5),
     ]
 }
 

@@ -7,7 +7,7 @@ mod pipeline_common;
 use ftloc_core::payload::{STANDARD_GRAVITY_WORLD, StaticPoseConfig, StaticPoseFinder, calibrate, find_static_poses};
 use ftloc_core::pipeline::{LocateConfig, Method, locate_all};
 use ftloc_core::{CoreError, Payload, Sample, StaticPose, Wrench};
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{Point3, UnitQuaternion, Vector3};
 use pipeline_common::*;
 
 fn payload() -> Payload {
@@ -202,7 +202,7 @@ fn compensation_is_the_reading_minus_the_gravity_wrench() {
     let flipped = p.wrench_in_sensor(&UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0));
     assert!((flipped.force - (p.force_bias_n - weight)).norm() < 1e-12);
     // Any orientation: compensate removes exactly wrench_in_sensor.
-    let contact = Wrench::from_point_force(&Vector3::new(0.01, 0.0, 0.12), &Vector3::new(2.0, -1.0, -6.0));
+    let contact = Wrench::from_point_force(&nalgebra::Point3::new(0.01, 0.0, 0.12), &Vector3::new(2.0, -1.0, -6.0));
     for q in orientations() {
         let mut s = Sample::new(0.0, contact + p.wrench_in_sensor(&q));
         s.world_from_sensor = Some(q);
@@ -217,7 +217,7 @@ fn wrist(t: f64) -> UnitQuaternion<f64> {
 
 #[test]
 fn a_press_on_a_moving_wrist_is_found_once_gravity_is_removed() {
-    let truth_point = Vector3::new(0.005, -0.01, 0.14);
+    let truth_point = Point3::new(0.005, -0.01, 0.14);
     let mut log = LogBuilder::new(Sensor::default(), 3.0).contact(Contact::press(truth_point, 1.2, 0.6));
     log.payload = Some((payload(), wrist));
     let samples = log.build(5);
@@ -248,7 +248,7 @@ fn a_calibrated_payload_compensates_a_moving_wrist() {
     let samples = static_log(&payload(), &orientations(), &sensor, 9);
     let poses = find_static_poses(&samples, &StaticPoseConfig::for_noise(&sensor.noise())).unwrap();
     let fitted = calibrate(&poses, STANDARD_GRAVITY_WORLD).unwrap().payload;
-    let truth_point = Vector3::new(-0.01, 0.02, 0.16);
+    let truth_point = Point3::new(-0.01, 0.02, 0.16);
     let mut log = LogBuilder::new(Sensor::default(), 3.0).contact(Contact::press(truth_point, 1.0, 0.8));
     log.payload = Some((payload(), wrist));
     let config = LocateConfig {

@@ -8,11 +8,11 @@ use common::{NoiseSampler, Rng, cone_forces, exact_wrenches};
 use ftloc_core::surface::{Cylinder, Plane, Probe, Sphere, Surface, estimate_on_surface};
 use ftloc_core::wrench::skew;
 use ftloc_core::{Estimate, NoiseModel, Wrench, lsq, paper, robust};
-use nalgebra::{Isometry3, Matrix6, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix6, Point3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 
 /// A noisy collision: contact, 8–30 samples in a 15–50° cone, per-axis noise.
-fn noisy_scene(seed: u64) -> (Vector3<f64>, Vec<Wrench>, NoiseModel) {
+fn noisy_scene(seed: u64) -> (Point3<f64>, Vec<Wrench>, NoiseModel) {
     let mut rng = Rng::new(seed);
     let truth = rng.point_in_cube(0.15);
     let axis = rng.unit_vector();
@@ -59,7 +59,7 @@ const NAMES: [&str; 3] = ["lsq", "paper", "robust"];
 
 /// Rounding-level agreement: far below the estimate's own standard deviation.
 fn rounding_tolerance(e: &Estimate) -> f64 {
-    1e-12 + 1e-6 * e.covariance.map_or(0.0, |c| c.trace().sqrt())
+    1e-12 + 1e-6 * e.covariance().map_or(0.0, |c| c.trace().sqrt())
 }
 
 proptest! {
@@ -79,11 +79,11 @@ proptest! {
         for k in [0, 2] {
             // Least squares and robust: exactly equivariant (GLS, EIV and Mahalanobis
             // gates only see frame-free quantities when the noise model moves too).
-            prop_assert_eq!(ea[k].point.is_some(), eb[k].point.is_some(), "{}", NAMES[k]);
-            if let (Some(pa), Some(pb)) = (ea[k].point, eb[k].point) {
-                let moved = b_from_a * nalgebra::Point3::from(pa);
-                prop_assert!((moved.coords - pb).norm() <= rounding_tolerance(&ea[k]), "{}: {:e}", NAMES[k], (moved.coords - pb).norm());
-                let (ca, cb) = (ea[k].covariance.unwrap(), eb[k].covariance.unwrap());
+            prop_assert_eq!(ea[k].point().is_some(), eb[k].point().is_some(), "{}", NAMES[k]);
+            if let (Some(pa), Some(pb)) = (ea[k].point(), eb[k].point()) {
+                let moved = b_from_a * pa;
+                prop_assert!((moved - pb).norm() <= rounding_tolerance(&ea[k]), "{}: {:e}", NAMES[k], (moved - pb).norm());
+                let (ca, cb) = (ea[k].covariance().unwrap(), eb[k].covariance().unwrap());
                 let r = b_from_a.rotation.to_rotation_matrix().into_inner();
                 prop_assert!((r * ca * r.transpose() - cb).norm() <= 1e-6 * ca.norm());
             }
@@ -93,7 +93,7 @@ proptest! {
         let shift = isometry(t, [0.0; 3]);
         let ws_s: Vec<Wrench> = ws_a.iter().map(|w| w.transformed(&shift)).collect();
         let es = paper::estimate(&ws_s, &paper::PaperConfig::new(transformed_noise(&noise_a, &shift))).unwrap();
-        if let (Some(pa), Some(ps)) = (ea[1].point, es.point) {
+        if let (Some(pa), Some(ps)) = (ea[1].point(), es.point()) {
             prop_assert!((pa + shift.translation.vector - ps).norm() <= rounding_tolerance(&ea[1]));
         }
     }
@@ -113,9 +113,9 @@ proptest! {
         let b_from_a = isometry(t, euler);
         let ws_b: Vec<Wrench> = ws_a.iter().map(|w| w.transformed(&b_from_a)).collect();
         let noise = NoiseModel::isotropic(1e-9, 1e-10).unwrap();
-        let truth_b = (b_from_a * nalgebra::Point3::from(truth)).coords;
+        let truth_b = b_from_a * truth;
         for (k, e) in estimates(&ws_b, transformed_noise(&noise, &b_from_a)).iter().enumerate() {
-            prop_assert!((e.point.unwrap() - truth_b).norm() < 1e-9, "{}", NAMES[k]);
+            prop_assert!((e.point().unwrap() - truth_b).norm() < 1e-9, "{}", NAMES[k]);
         }
     }
 
@@ -128,10 +128,10 @@ proptest! {
         let scaled: Vec<Wrench> = ws.iter().map(|w| Wrench::new(w.force * s, w.torque * s)).collect();
         let (e1, e2) = (estimates(&ws, noise), estimates(&scaled, noise.scaled(s * s)));
         for k in 0..3 {
-            prop_assert_eq!(e1[k].point.is_some(), e2[k].point.is_some(), "{}", NAMES[k]);
-            if let (Some(p1), Some(p2)) = (e1[k].point, e2[k].point) {
+            prop_assert_eq!(e1[k].point().is_some(), e2[k].point().is_some(), "{}", NAMES[k]);
+            if let (Some(p1), Some(p2)) = (e1[k].point(), e2[k].point()) {
                 prop_assert!((p1 - p2).norm() <= rounding_tolerance(&e1[k]), "{}: {:e}", NAMES[k], (p1 - p2).norm());
-                prop_assert!((e1[k].covariance.unwrap() - e2[k].covariance.unwrap()).norm() <= 1e-6 * e1[k].covariance.unwrap().norm());
+                prop_assert!((e1[k].covariance().unwrap() - e2[k].covariance().unwrap()).norm() <= 1e-6 * e1[k].covariance().unwrap().norm());
             }
         }
     }
@@ -147,8 +147,8 @@ proptest! {
         let any_non_finite = values.iter().flatten().any(|x| !x.is_finite());
         let noise = NoiseModel::isotropic(0.01, 0.001).unwrap();
         let finite_estimate = |e: &Estimate| {
-            e.point.is_none_or(|p| p.iter().all(|x| x.is_finite()))
-                && e.covariance.is_none_or(|c| c.iter().all(|x| x.is_finite()))
+            e.point().is_none_or(|p| p.iter().all(|x| x.is_finite()))
+                && e.covariance().is_none_or(|c| c.iter().all(|x| x.is_finite()))
                 && e.line.direction.iter().chain(e.line.point.iter()).all(|x| x.is_finite())
         };
         let results = [
@@ -172,9 +172,9 @@ proptest! {
             }
         }
         let surfaces: [&dyn Surface; 4] = [
-            &Plane::new(Vector3::new(0.0, 0.0, 0.1), Vector3::z()).unwrap(),
-            &Sphere::new(Vector3::zeros(), 0.1).unwrap(),
-            &Cylinder::new(Vector3::zeros(), Vector3::z(), 0.2, 0.05).unwrap(),
+            &Plane::new(Point3::new(0.0, 0.0, 0.1), Vector3::z()).unwrap(),
+            &Sphere::new(Point3::origin(), 0.1).unwrap(),
+            &Cylinder::new(Point3::origin(), Vector3::z(), 0.2, 0.05).unwrap(),
             &Probe::new(Vector3::z(), 0.15).unwrap(),
         ];
         for surface in surfaces {

@@ -5,7 +5,7 @@ mod common;
 
 use common::{NoiseSampler, Rng, cone_forces, exact_wrenches};
 use ftloc_core::{Estimate, NoiseModel, Wrench, lsq, paper, robust};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 /// A noise model small enough that exact data are "noise-free" at 1e-9 m,
 /// yet a valid (positive-definite) model.
@@ -34,27 +34,30 @@ fn every_method_recovers_a_random_noise_free_contact_to_1e9_m() {
         let ws = exact_wrenches(&truth, &forces);
         for (name, e) in all_estimates(&ws, tiny_noise()) {
             let p = e
-                .point
+                .point()
                 .unwrap_or_else(|| panic!("{name}: scene {scene} not observable"));
             assert!(
                 (p - truth).norm() < 1e-9,
                 "{name} scene {scene}: error {:.3e} m",
                 (p - truth).norm()
             );
-            assert!(e.diagnostics.observable);
+            assert!(e.observable());
         }
     }
 }
 
 #[test]
 fn parallel_forces_are_unobservable_by_every_method_with_the_right_line() {
-    let truth = Vector3::new(0.02, -0.03, 0.15);
+    let truth = Point3::new(0.02, -0.03, 0.15);
     let u = Vector3::new(0.2, -0.3, -1.0).normalize();
     let forces: Vec<_> = [2.0, 5.0, -3.0, 8.0, 4.0, 6.5].iter().map(|s| u * *s).collect();
     let ws = exact_wrenches(&truth, &forces);
     for (name, e) in all_estimates(&ws, tiny_noise()) {
-        assert!(e.point.is_none() && e.covariance.is_none(), "{name} invented a point");
-        assert!(!e.diagnostics.observable, "{name}");
+        assert!(
+            e.point().is_none() && e.covariance().is_none(),
+            "{name} invented a point"
+        );
+        assert!(!e.observable(), "{name}");
         assert!(
             e.line.direction.cross(&u).norm() < 1e-9,
             "{name}: direction {:?}",
@@ -72,10 +75,10 @@ fn parallel_forces_are_unobservable_by_every_method_with_the_right_line() {
     // Position of one line across its direction: sd ~ sqrt(sm² + |p|² sf²)/|F|; the
     // mean line of n samples has sd / sqrt(n). Allow 5 of those.
     let mean_f = forces.iter().map(|f| f.norm()).sum::<f64>() / forces.len() as f64;
-    let sd_line = (0.002f64.powi(2) + truth.norm_squared() * 0.02f64.powi(2)).sqrt() / mean_f;
+    let sd_line = (0.002f64.powi(2) + truth.coords.norm_squared() * 0.02f64.powi(2)).sqrt() / mean_f;
     let tolerance = 5.0 * sd_line / (forces.len() as f64).sqrt();
     for (name, e) in all_estimates(&ws, noise) {
-        assert!(e.point.is_none(), "{name} invented a point from parallel forces");
+        assert!(e.point().is_none(), "{name} invented a point from parallel forces");
         assert!(
             e.line.distance_to(&truth) < tolerance,
             "{name}: {} > {tolerance}",
@@ -86,7 +89,7 @@ fn parallel_forces_are_unobservable_by_every_method_with_the_right_line() {
 
 /// Largest eigenvalue of a covariance.
 fn worst_variance(e: &Estimate) -> f64 {
-    nalgebra::SymmetricEigen::new(e.covariance.expect("observable"))
+    nalgebra::SymmetricEigen::new(e.covariance().expect("observable"))
         .eigenvalues
         .max()
 }
@@ -95,7 +98,7 @@ fn worst_variance(e: &Estimate) -> f64 {
 fn covariance_of_two_nearly_parallel_lines_grows_as_one_over_angle_squared() {
     // Two lines through the contact at angle α: the position along them is known
     // to ~ sd_line / sin α, so the worst variance scales as 1/α².
-    let truth = Vector3::new(0.01, 0.02, 0.12);
+    let truth = Point3::new(0.01, 0.02, 0.12);
     let noise = NoiseModel::isotropic(0.01, 0.001).unwrap();
     let observability = lsq::Observability {
         min_spread_deg: 0.0,

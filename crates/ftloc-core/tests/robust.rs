@@ -6,10 +6,10 @@ mod common;
 use common::{NoiseSampler, Rng, cone_forces, exact_wrenches};
 use ftloc_core::robust::{self, RobustConfig, RobustLoss};
 use ftloc_core::{NoiseModel, Wrench, lsq};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 struct Contaminated {
-    truth: Vector3<f64>,
+    truth: Point3<f64>,
     wrenches: Vec<Wrench>,
     is_outlier: Vec<bool>,
     noise: NoiseModel,
@@ -44,7 +44,7 @@ fn contaminated(seed: u64) -> Contaminated {
 }
 
 /// Largest per-axis error in units of the estimate's own standard deviation.
-fn sigmas(point: &Vector3<f64>, std: &Vector3<f64>, truth: &Vector3<f64>) -> f64 {
+fn sigmas(point: &Point3<f64>, std: &Vector3<f64>, truth: &Point3<f64>) -> f64 {
     (point - truth).component_div(std).abs().max()
 }
 
@@ -55,7 +55,7 @@ fn thirty_percent_gross_outliers_robust_within_3_sigma_lsq_not() {
         let share = c.is_outlier.iter().filter(|o| **o).count() as f64 / c.wrenches.len() as f64;
         assert!((share - 0.3).abs() < 1e-12);
         let r = robust::estimate(&c.wrenches, &RobustConfig::new(c.noise)).unwrap();
-        let p = r.estimate.point.expect("observable");
+        let p = r.estimate.point().expect("observable");
         let std = r.estimate.std_m().unwrap();
         let k = sigmas(&p, &std, &c.truth);
         eprintln!(
@@ -74,7 +74,7 @@ fn thirty_percent_gross_outliers_robust_within_3_sigma_lsq_not() {
 
         // Plain least squares, judged by the same yardstick (the robust sigma) and by its own.
         let l = lsq::estimate(&c.wrenches, &lsq::LsqConfig::new(c.noise)).unwrap();
-        if let Some(q) = l.point {
+        if let Some(q) = l.point() {
             assert!(
                 sigmas(&q, &std, &c.truth) > 3.0,
                 "seed {seed}: lsq within 3 robust sigma"
@@ -95,7 +95,7 @@ fn huber_also_recovers_the_contact_and_clean_data_lose_nothing() {
         ..RobustConfig::new(c.noise)
     };
     let r = robust::estimate(&c.wrenches, &config).unwrap();
-    let p = r.estimate.point.unwrap();
+    let p = r.estimate.point().unwrap();
     let k = sigmas(&p, &r.estimate.std_m().unwrap(), &c.truth);
     eprintln!("huber: {k:.2} sigma");
     assert!(k <= 3.0);
@@ -111,7 +111,7 @@ fn huber_also_recovers_the_contact_and_clean_data_lose_nothing() {
     let r = robust::estimate(&clean, &RobustConfig::new(c.noise)).unwrap();
     let l = lsq::estimate(&clean, &lsq::LsqConfig::new(c.noise)).unwrap();
     let std = l.std_m().unwrap();
-    assert!(sigmas(&r.estimate.point.unwrap(), &std, &l.point.unwrap()) < 0.5);
+    assert!(sigmas(&r.estimate.point().unwrap(), &std, &l.point().unwrap()) < 0.5);
     assert!(r.outlier_fraction < 0.05);
 }
 
@@ -125,7 +125,7 @@ fn deterministic_given_the_seed() {
     let other = robust::estimate(&c.wrenches, &RobustConfig { seed: 99, ..config }).unwrap();
     // Another seed finds the same contact (to well within its uncertainty).
     let std = a.estimate.std_m().unwrap();
-    assert!(sigmas(&other.estimate.point.unwrap(), &std, &a.estimate.point.unwrap()) < 0.1);
+    assert!(sigmas(&other.estimate.point().unwrap(), &std, &a.estimate.point().unwrap()) < 0.1);
 }
 
 #[test]
@@ -135,7 +135,7 @@ fn the_pitch_check_rejects_torsion_spikes() {
     let mut rng = Rng::new(400);
     let noise = NoiseModel::isotropic(0.02, 0.001).unwrap();
     let sampler = NoiseSampler::new(&noise);
-    let truth = Vector3::new(0.01, 0.02, 0.12);
+    let truth = Point3::new(0.01, 0.02, 0.12);
     let forces = cone_forces(&mut rng, 50, &Vector3::new(0.0, 0.0, -1.0), 0.4, 3.0, 8.0);
     let mut ws = sampler.add_all(&mut rng, &exact_wrenches(&truth, &forces));
     for w in ws.iter_mut().step_by(5) {
@@ -147,13 +147,13 @@ fn the_pitch_check_rejects_torsion_spikes() {
             assert_eq!(*w, 0.0, "torsion sample {i} kept");
         }
     }
-    assert!(r.estimate.point.is_some());
+    assert!(r.estimate.point().is_some());
 }
 
 #[test]
 fn too_few_samples_and_bad_settings_are_errors() {
     let noise = NoiseModel::isotropic(0.02, 0.001).unwrap();
-    let w = Wrench::from_point_force(&Vector3::zeros(), &Vector3::z());
+    let w = Wrench::from_point_force(&Point3::origin(), &Vector3::z());
     assert!(robust::estimate(&[w], &RobustConfig::new(noise)).is_err());
     assert!(robust::estimate(&[], &RobustConfig::new(noise)).is_err());
     let bad = RobustConfig {
@@ -176,7 +176,7 @@ fn mini45() -> NoiseModel {
 /// inside a cone of half-angle `cone_deg` about a push direction within 20° of
 /// −z (two sinusoids per tangent axis near 1.5 Hz and twice it, as the
 /// simulator's friction-cone wander).
-fn narrow_cone_press(rng: &mut Rng, n: usize, cone_deg: f64, noise: &NoiseModel) -> (Vector3<f64>, Vec<Wrench>) {
+fn narrow_cone_press(rng: &mut Rng, n: usize, cone_deg: f64, noise: &NoiseModel) -> (Point3<f64>, Vec<Wrench>) {
     use std::f64::consts::{PI, TAU};
     let truth = rng.point_in_cube(0.02) + Vector3::new(0.0, 0.0, 0.15);
     let tilt = rng.range(0.0, 20f64.to_radians());
@@ -231,7 +231,7 @@ fn squared_errors(
         let (truth, ws) = narrow_cone_press(&mut rng, n, cone_deg, &noise);
         let l = lsq::estimate(&ws, &lsq::LsqConfig::new(noise)).unwrap();
         let r = robust::estimate(&ws, config).unwrap();
-        match (l.point, r.estimate.point) {
+        match (l.point(), r.estimate.point()) {
             (Some(q), Some(p)) => {
                 e_lsq.push((q - truth).norm_squared());
                 e_rob.push((p - truth).norm_squared());

@@ -10,7 +10,7 @@ use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator};
-use nalgebra::Vector3;
+use nalgebra::Point3;
 use streaming_support::{ContactSpec, noise, stream};
 
 struct Counting;
@@ -57,7 +57,7 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn update_never_allocates() {
     let specs: Vec<ContactSpec> = (0..4)
-        .map(|i| ContactSpec::fixed(0.2 + 0.6 * i as f64, Vector3::new(0.01 * i as f64, -0.02, 0.15), 20.0))
+        .map(|i| ContactSpec::fixed(0.2 + 0.6 * i as f64, Point3::new(0.01 * i as f64, -0.02, 0.15), 20.0))
         .collect();
     let samples = stream(&specs, 2.6, 1000.0, 3);
     let mut spikes = samples.clone();

@@ -6,7 +6,7 @@ use approx::assert_relative_eq;
 use ftloc_core::lsq;
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator};
 use ftloc_core::{ContactResult, Sample, Wrench};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 use streaming_support::{ContactSpec, noise, stream};
 
 const RATE_HZ: f64 = 1000.0;
@@ -34,10 +34,10 @@ fn run(est: &mut StreamingEstimator, samples: &[Sample]) -> (Vec<ContactResult>,
 
 fn specs() -> Vec<ContactSpec> {
     let points = [
-        Vector3::new(0.01, -0.02, 0.15),
-        Vector3::new(-0.03, 0.0, 0.12),
-        Vector3::new(0.0, 0.025, 0.2),
-        Vector3::new(0.02, 0.02, 0.1),
+        Point3::new(0.01, -0.02, 0.15),
+        Point3::new(-0.03, 0.0, 0.12),
+        Point3::new(0.0, 0.025, 0.2),
+        Point3::new(0.02, 0.02, 0.1),
     ];
     points
         .iter()
@@ -65,12 +65,12 @@ fn final_estimate_equals_batch_lsq_on_the_same_samples() {
         let wrenches: Vec<Wrench> = event.iter().map(|(_, w)| *w).collect();
         let batch = lsq::estimate(&wrenches, &config.lsq).unwrap();
         let online = c.estimate;
-        let (p, q) = (online.point.unwrap(), batch.point.unwrap());
+        let (p, q) = (online.point().unwrap(), batch.point().unwrap());
         assert_relative_eq!(p, q, epsilon = 1e-10, max_relative = 1e-9);
         // Each level's share, with its weight in the interpolation.
         let (before, after) = (c.baseline.before.unwrap(), c.baseline.after.unwrap());
         assert!(before.samples >= 100 && after.samples >= 100, "{:?}", c.baseline);
-        let mut expected = batch.covariance.unwrap();
+        let mut expected = batch.covariance().unwrap();
         for (level, weight) in [(before, 0.0), (after, 1.0)] {
             let force_sum: Vector3<f64> = event
                 .iter()
@@ -82,7 +82,7 @@ fn final_estimate_equals_batch_lsq_on_the_same_samples() {
             let noise = &config.lsq.noise;
             expected += lsq::baseline_covariance(
                 &q,
-                &batch.covariance.unwrap(),
+                &batch.covariance().unwrap(),
                 &force_sum,
                 noise,
                 noise,
@@ -90,7 +90,7 @@ fn final_estimate_equals_batch_lsq_on_the_same_samples() {
             )
             .unwrap();
         }
-        assert_relative_eq!(online.covariance.unwrap(), expected, max_relative = 1e-6);
+        assert_relative_eq!(online.covariance().unwrap(), expected, max_relative = 1e-6);
         assert_relative_eq!(
             online.diagnostics.spread_deg,
             batch.diagnostics.spread_deg,
@@ -125,7 +125,7 @@ fn contacts_are_found_at_their_times_and_points_within_the_stated_uncertainty() 
             "{c:?} vs {s:?}"
         );
         let e = c.estimate;
-        assert!(e.diagnostics.observable);
+        assert!(e.observable());
         let nees = e.nees(&s.point_start).unwrap();
         assert!(nees.sqrt() < NEES_RADIUS_999, "NEES {nees} for {c:?}");
     }
@@ -133,7 +133,7 @@ fn contacts_are_found_at_their_times_and_points_within_the_stated_uncertainty() 
 
 #[test]
 fn a_running_estimate_is_available_before_the_contact_ends() {
-    let spec = ContactSpec::fixed(0.3, Vector3::new(0.01, -0.02, 0.15), 25.0);
+    let spec = ContactSpec::fixed(0.3, Point3::new(0.01, -0.02, 0.15), 25.0);
     let samples = stream(&[spec], 1.0, RATE_HZ, 13);
     let mut est = StreamingEstimator::new(StreamingConfig::new(noise())).unwrap();
     let (contacts, statuses) = run(&mut est, &samples);
@@ -150,7 +150,7 @@ fn a_running_estimate_is_available_before_the_contact_ends() {
         panic!("no running estimate at {half}: {:?}", statuses[half]);
     };
     assert!(samples > 100);
-    assert!(e.diagnostics.observable);
+    assert!(e.observable());
     assert!(e.nees(&spec.point_start).unwrap().sqrt() < NEES_RADIUS_999);
     let fresh = statuses
         .iter()
@@ -171,8 +171,8 @@ fn forgetting_follows_a_slowly_moving_contact() {
     let spec = ContactSpec {
         start_secs: 0.3,
         duration_secs: 1.0,
-        point_start: Vector3::new(-0.01, 0.0, 0.15),
-        point_end: Vector3::new(0.01, 0.0, 0.15),
+        point_start: Point3::new(-0.01, 0.0, 0.15),
+        point_end: Point3::new(0.01, 0.0, 0.15),
         peak_force_n: 10.0,
         cone_rad: 25f64.to_radians(),
         turns: 8.0,
@@ -189,7 +189,7 @@ fn forgetting_follows_a_slowly_moving_contact() {
         let mut est = StreamingEstimator::new(config).unwrap();
         let (_, statuses) = run(&mut est, &samples);
         let e = statuses[at].estimate().copied().unwrap();
-        (e.point.unwrap() - truth_now).norm()
+        (e.point().unwrap() - truth_now).norm()
     };
     let fixed = error_at(1.0);
     // λ = 0.98: an exponential window of 50 samples (50 ms, 1 mm of travel
@@ -203,15 +203,15 @@ fn forgetting_follows_a_slowly_moving_contact() {
 
 #[test]
 fn parallel_forces_give_a_line_not_a_point() {
-    let mut spec = ContactSpec::fixed(0.3, Vector3::new(0.0, 0.0, 0.15), 0.0);
+    let mut spec = ContactSpec::fixed(0.3, Point3::new(0.0, 0.0, 0.15), 0.0);
     spec.turns = 0.0;
     let samples = stream(&[spec], 1.0, RATE_HZ, 15);
     let mut est = StreamingEstimator::new(StreamingConfig::new(noise())).unwrap();
     let (contacts, _) = run(&mut est, &samples);
     assert_eq!(contacts.len(), 1);
     let e = contacts[0].estimate;
-    assert!(!e.diagnostics.observable);
-    assert!(e.point.is_none() && e.covariance.is_none());
+    assert!(!e.observable());
+    assert!(e.point().is_none() && e.covariance().is_none());
     // The line passes near the true point.
     let line = e.line;
     let to_point = spec.point_start - line.point;
@@ -221,7 +221,7 @@ fn parallel_forces_give_a_line_not_a_point() {
 
 #[test]
 fn bad_and_non_finite_samples_are_ignored() {
-    let spec = ContactSpec::fixed(0.3, Vector3::new(0.01, -0.02, 0.15), 20.0);
+    let spec = ContactSpec::fixed(0.3, Point3::new(0.01, -0.02, 0.15), 20.0);
     let clean = stream(&[spec], 1.0, RATE_HZ, 16);
     let mut dirty = clean.clone();
     let nan = Sample::new(0.5005, Wrench::new(Vector3::new(f64::NAN, 0.0, 0.0), Vector3::zeros()));

@@ -10,7 +10,7 @@ use approx::assert_relative_eq;
 use ftloc_core::pipeline::{LocateConfig, Method, locate_all};
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator};
 use ftloc_core::{ContactResult, Sample, Wrench};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 use pipeline_common::{Contact, LogBuilder, Profile, Sensor};
 
 fn streamed(samples: &[Sample], config: StreamingConfig) -> Vec<ContactResult> {
@@ -32,10 +32,10 @@ fn log() -> LogBuilder {
     let sensor = Sensor::default();
     let mut log = LogBuilder::new(sensor, 4.0);
     let points = [
-        Vector3::new(0.01, -0.02, 0.15),
-        Vector3::new(-0.02, 0.01, 0.12),
-        Vector3::new(0.0, 0.02, 0.18),
-        Vector3::new(0.015, 0.0, 0.1),
+        Point3::new(0.01, -0.02, 0.15),
+        Point3::new(-0.02, 0.01, 0.12),
+        Point3::new(0.0, 0.02, 0.18),
+        Point3::new(0.015, 0.0, 0.1),
     ];
     // Two presses 0.5 s apart, then two taps 25 ms apart (step edges).
     log = log.contact(Contact::press(points[0], 0.5, 0.4));
@@ -88,11 +88,11 @@ fn the_streaming_estimator_finds_what_the_locator_finds() {
         assert_eq!(b.spikes, o.spikes);
         assert_eq!(b.baseline, o.baseline);
         assert_eq!(b.flags, o.flags);
-        let (p, q) = (b.estimate.point.unwrap(), o.estimate.point.unwrap());
+        let (p, q) = (b.estimate.point().unwrap(), o.estimate.point().unwrap());
         assert_relative_eq!(p, q, epsilon = 1e-9, max_relative = 1e-7);
         assert_relative_eq!(
-            b.estimate.covariance.unwrap(),
-            o.estimate.covariance.unwrap(),
+            b.estimate.covariance().unwrap(),
+            o.estimate.covariance().unwrap(),
             max_relative = 1e-6
         );
     }

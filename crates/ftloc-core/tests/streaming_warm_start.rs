@@ -7,7 +7,7 @@
 mod streaming_support;
 
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator};
-use nalgebra::Vector3;
+use nalgebra::Point3;
 use streaming_support::{ContactSpec, noise, stream};
 
 const RATE_HZ: f64 = 1000.0;
@@ -23,16 +23,16 @@ const MAX_SHIFT_SIGMA: f64 = 0.1;
 
 fn fixed_specs() -> Vec<ContactSpec> {
     vec![
-        ContactSpec::fixed(0.3, Vector3::new(0.01, -0.02, 0.15), 20.0),
-        ContactSpec::fixed(1.1, Vector3::new(-0.03, 0.0, 0.12), 5.0),
-        ContactSpec::fixed(1.9, Vector3::new(0.0, 0.025, 0.2), 45.0),
-        ContactSpec::fixed(2.7, Vector3::new(0.02, 0.02, 0.1), 2.0),
+        ContactSpec::fixed(0.3, Point3::new(0.01, -0.02, 0.15), 20.0),
+        ContactSpec::fixed(1.1, Point3::new(-0.03, 0.0, 0.12), 5.0),
+        ContactSpec::fixed(1.9, Point3::new(0.0, 0.025, 0.2), 45.0),
+        ContactSpec::fixed(2.7, Point3::new(0.02, 0.02, 0.1), 2.0),
     ]
 }
 
 fn moving_spec() -> ContactSpec {
-    let mut moving = ContactSpec::fixed(0.3, Vector3::new(0.0, 0.01, 0.12), 25.0);
-    moving.point_end = Vector3::new(0.02, -0.01, 0.14);
+    let mut moving = ContactSpec::fixed(0.3, Point3::new(0.0, 0.01, 0.12), 25.0);
+    moving.point_end = Point3::new(0.02, -0.01, 0.14);
     moving
 }
 
@@ -65,7 +65,7 @@ fn compare(config: StreamingConfig, specs: &[ContactSpec], seed: u64) -> Compari
     let mut ends = 0;
     for s in &samples {
         let (a, b) = (warm.update(s), full.update(s));
-        let fixed_point = converged.update(s).estimate().and_then(|e| e.point);
+        let fixed_point = converged.update(s).estimate().and_then(|e| e.point());
         match (a, b) {
             (Status::Closed { count: n }, Status::Closed { count: m }) => {
                 // The final estimate is always the full solve.
@@ -88,7 +88,7 @@ fn compare(config: StreamingConfig, specs: &[ContactSpec], seed: u64) -> Compari
             ) => {
                 // The spread does not depend on the weighting: same decision.
                 assert_eq!(x.diagnostics.spread_deg, y.diagnostics.spread_deg);
-                if x.diagnostics.observable != y.diagnostics.observable {
+                if x.observable() != y.observable() {
                     // Only the max_std test can differ, and only at its
                     // threshold: both sides within 10 % of it.
                     let (u, v) = (x.diagnostics.weakest_std_m, y.diagnostics.weakest_std_m);
@@ -99,9 +99,9 @@ fn compare(config: StreamingConfig, specs: &[ContactSpec], seed: u64) -> Compari
                     );
                     c.flag_mismatches += 1;
                 }
-                if let (Some(p), Some(q), Some(z), Some(cov)) = (x.point, y.point, fixed_point, y.covariance) {
+                if let (Some(p), Some(q), Some(z), Some(cov)) = (x.point(), y.point(), fixed_point, y.covariance()) {
                     let information = cov.try_inverse().unwrap();
-                    let sigmas = |u: Vector3<f64>| (u - z).dot(&(information * (u - z))).sqrt();
+                    let sigmas = |u: Point3<f64>| (u - z).dot(&(information * (u - z))).sqrt();
                     let (warm_off, full_off) = (sigmas(p), sigmas(q));
                     if full_off <= 0.01 {
                         c.worst_where_full_converged = c.worst_where_full_converged.max(warm_off);
@@ -202,7 +202,7 @@ fn under_model_mismatch_the_warm_lag_is_small_against_the_actual_error() {
                     ..
                 },
             ) = (a, b)
-                && let (Some(p), Some(q)) = (x.point, y.point)
+                && let (Some(p), Some(q)) = (x.point(), y.point())
             {
                 let f = ((s.time_secs - spec.start_secs) / spec.duration_secs).clamp(0.0, 1.0);
                 let truth = spec.point_start + (spec.point_end - spec.point_start) * f;

@@ -164,10 +164,10 @@ impl ContactJson {
             t_start,
             t_end,
             samples: d.samples,
-            observable: d.observable,
-            point: estimate.point.map(|p| p.into()),
+            observable: estimate.observable(),
+            point: estimate.point().map(|p| p.coords.into()),
             std: estimate.std_m().map(|s| s.into()),
-            covariance: estimate.covariance.map(|c| {
+            covariance: estimate.covariance().map(|c| {
                 let mut rows = [[0.0; 3]; 3];
                 for (i, row) in rows.iter_mut().enumerate() {
                     for (j, v) in row.iter_mut().enumerate() {
@@ -177,7 +177,7 @@ impl ContactJson {
                 rows
             }),
             line: LineJson {
-                point: estimate.line.point.into(),
+                point: estimate.line.point.coords.into(),
                 direction: estimate.line.direction.into(),
             },
             residual_rms: d.residual_rms_nm,

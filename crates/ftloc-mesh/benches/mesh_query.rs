@@ -66,7 +66,7 @@ fn write_stl(path: &std::path::Path, vertices: &[Point3<f64>], triangles: &[[u32
 /// An unobservable contact whose line hits the sphere off-centre.
 fn straight_push() -> ContactResult {
     support::straight_push(
-        Vector3::new(0.012, -0.021, 0.1),
+        Point3::new(0.012, -0.021, 0.1),
         Vector3::new(-3.0, 1.0, -8.0),
         Matrix6::from_diagonal(&nalgebra::Vector6::new(1e-5, 1e-5, 1e-5, 1e-8, 1e-8, 1e-8)),
     )

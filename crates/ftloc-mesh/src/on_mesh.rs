@@ -19,8 +19,8 @@
 //!   [`MeshConfig::off_surface_chi_square`] the point is not snapped:
 //!   [`MeshFlag::OffSurface`], [`Source::Wrench`].
 
-use ftloc_core::{ContactFlag, ContactResult, LineOfAction, MeanWrench};
-use nalgebra::{Matrix2, Matrix3, Matrix3x2, Matrix3x6, Vector3};
+use ftloc_core::{ContactFlag, ContactResult, LineOfAction, MeanWrench, PointFix};
+use nalgebra::{Matrix2, Matrix3, Matrix3x2, Matrix3x6, Point3, Vector3};
 
 use crate::tool_mesh::{LineHit, ToolMesh};
 
@@ -99,13 +99,12 @@ impl MeshFlag {
 /// A contact's estimate with the mesh.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshEstimate {
-    /// Which estimate `point` is.
+    /// Which estimate `fix` is.
     pub source: Source,
-    /// The point (m) for [`Source::Mesh`] and [`Source::Fused`]; `None` for
-    /// [`Source::Wrench`] (the geometry-free estimate stands).
-    pub point: Option<Vector3<f64>>,
-    /// Its covariance (m²), with `point`.
-    pub covariance: Option<Matrix3<f64>>,
+    /// The point (m) and its covariance (m²) for [`Source::Mesh`] and
+    /// [`Source::Fused`]; `None` for [`Source::Wrench`] (the geometry-free
+    /// estimate stands).
+    pub fix: Option<PointFix>,
     /// The flags.
     pub flags: Vec<MeshFlag>,
     /// Crossings of the line of action where the force pushes in.
@@ -118,11 +117,20 @@ pub struct MeshEstimate {
 }
 
 impl MeshEstimate {
+    /// The point (m), if the mesh fixed one.
+    pub fn point(&self) -> Option<Point3<f64>> {
+        self.fix.map(|f| f.point)
+    }
+
+    /// Its covariance (m²), with the point.
+    pub fn covariance(&self) -> Option<Matrix3<f64>> {
+        self.fix.map(|f| f.covariance)
+    }
+
     fn wrench(flags: Vec<MeshFlag>, inward_crossings: usize) -> Self {
         Self {
             source: Source::Wrench,
-            point: None,
-            covariance: None,
+            fix: None,
             flags,
             inward_crossings,
             normal: None,
@@ -136,9 +144,9 @@ pub fn locate_on_mesh(mesh: &ToolMesh, result: &ContactResult, config: &MeshConf
     let line = &result.estimate.line;
     let hits = mesh.line_hits(&line.point, &line.direction);
     let inward: Vec<LineHit> = hits.into_iter().filter(|h| h.is_inward(&line.direction)).collect();
-    match (result.estimate.point, result.estimate.covariance) {
-        (Some(p), Some(c)) => fuse(mesh, &p, &c, &line.direction, &inward, config),
-        _ => {
+    match result.estimate.fix {
+        Some(fix) => fuse(mesh, &fix.point, &fix.covariance, &line.direction, &inward, config),
+        None => {
             let Some(mean) = result.mean_wrench.map(|m| scaled(m, result)) else {
                 return MeshEstimate::wrench(Vec::new(), inward.len());
             };
@@ -164,8 +172,10 @@ pub fn locate_on_mesh(mesh: &ToolMesh, result: &ContactResult, config: &MeshConf
             match found {
                 Some((hit, covariance)) => MeshEstimate {
                     source: Source::Mesh,
-                    point: Some(hit.point),
-                    covariance: Some(covariance),
+                    fix: Some(PointFix {
+                        point: hit.point,
+                        covariance,
+                    }),
                     flags,
                     inward_crossings: inward.len(),
                     normal: Some(hit.normal),
@@ -209,7 +219,7 @@ fn plane_basis(n: &Vector3<f64>) -> Matrix3x2<f64> {
 /// grazes the plane (`AᵀA` singular).
 pub fn line_point_covariance(
     mean: &MeanWrench,
-    x: &Vector3<f64>,
+    x: &Point3<f64>,
     n: &Vector3<f64>,
     u: &Vector3<f64>,
     surface_std_m: f64,
@@ -226,7 +236,7 @@ pub fn line_point_covariance(
     let ata_inv = ata.try_inverse()?;
     let mut b = Matrix3x6::zeros();
     b.fixed_view_mut::<3, 3>(0, 0)
-        .copy_from(&(-ftloc_core::wrench::skew(x)));
+        .copy_from(&(-ftloc_core::wrench::skew(&x.coords)));
     b.fixed_view_mut::<3, 3>(0, 3).copy_from(&Matrix3::identity());
     let j = -(ata_inv * a.transpose() * b);
     let in_plane = t * (j * mean.covariance * j.transpose()) * t.transpose();
@@ -242,12 +252,12 @@ pub fn line_point_covariance(
 /// `K = C n / s`, `s = nᵀCn + σ_s²`, with covariance `C - K nᵀ C` and the
 /// offset's chi-square `d² / s`.
 pub fn constrain_to_plane(
-    p: &Vector3<f64>,
+    p: &Point3<f64>,
     c: &Matrix3<f64>,
-    q0: &Vector3<f64>,
+    q0: &Point3<f64>,
     n: &Vector3<f64>,
     surface_std_m: f64,
-) -> (Vector3<f64>, Matrix3<f64>, f64) {
+) -> (Point3<f64>, Matrix3<f64>, f64) {
     let cn = c * n;
     let s = n.dot(&cn) + surface_std_m * surface_std_m;
     let d = n.dot(&(p - q0));
@@ -260,7 +270,7 @@ pub fn constrain_to_plane(
 /// One surface solution of the fusion.
 #[derive(Debug, Clone, Copy)]
 struct Solution {
-    point: Vector3<f64>,
+    point: Point3<f64>,
     covariance: Matrix3<f64>,
     chi_square: f64,
     normal: Vector3<f64>,
@@ -273,9 +283,9 @@ struct Solution {
 /// its full Mahalanobis distance as the chi-square.
 fn solve_from(
     mesh: &ToolMesh,
-    p: &Vector3<f64>,
+    p: &Point3<f64>,
     c: &Matrix3<f64>,
-    start: (Vector3<f64>, u32),
+    start: (Point3<f64>, u32),
     surface_std_m: f64,
 ) -> Solution {
     let (mut on_surface, mut triangle) = start;
@@ -321,7 +331,7 @@ fn solve_from(
 
 fn fuse(
     mesh: &ToolMesh,
-    p: &Vector3<f64>,
+    p: &Point3<f64>,
     c: &Matrix3<f64>,
     direction: &Vector3<f64>,
     inward: &[LineHit],
@@ -366,8 +376,10 @@ fn fuse(
     }
     MeshEstimate {
         source: Source::Fused,
-        point: Some(best.point),
-        covariance: Some(best.covariance),
+        fix: Some(PointFix {
+            point: best.point,
+            covariance: best.covariance,
+        }),
         flags,
         inward_crossings: inward.len(),
         normal: Some(best.normal),

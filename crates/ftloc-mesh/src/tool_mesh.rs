@@ -25,7 +25,7 @@ pub struct ToolMesh {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LineHit {
     /// The crossing point (m).
-    pub point: Vector3<f64>,
+    pub point: Point3<f64>,
     /// Its signed distance along the line from the line's point (m).
     pub s_m: f64,
     /// The triangle crossed.
@@ -135,9 +135,9 @@ impl ToolMesh {
     /// with the surface, in increasing `s`, at most [`MAX_LINE_HITS`]:
     /// repeated ray casts through the BVH from beyond the mesh's bounding
     /// sphere, each from just past the last crossing.
-    pub fn line_hits(&self, point: &Vector3<f64>, direction: &Vector3<f64>) -> Vec<LineHit> {
+    pub fn line_hits(&self, point: &Point3<f64>, direction: &Vector3<f64>) -> Vec<LineHit> {
         let aabb = self.trimesh.local_aabb();
-        let centre = aabb.center().coords;
+        let centre = aabb.center();
         let radius = 0.5 * (aabb.maxs - aabb.mins).norm();
         let mut out = Vec::new();
         if !(radius.is_finite() && direction.iter().all(|x| x.is_finite())) {
@@ -154,7 +154,7 @@ impl ToolMesh {
         let s_end = s_centre + radius + margin;
         let shape = CompositeShapeRef(&self.trimesh);
         while out.len() < MAX_LINE_HITS && s < s_end {
-            let ray = Ray::new(Point3::from(point + direction * s), *direction);
+            let ray = Ray::new(point + direction * s, *direction);
             let Some((triangle, hit)) = shape.cast_local_ray_and_get_normal(&ray, s_end - s, false) else {
                 break;
             };
@@ -171,9 +171,8 @@ impl ToolMesh {
     }
 
     /// The surface point nearest `p` and its triangle.
-    pub fn project(&self, p: &Vector3<f64>) -> (Vector3<f64>, u32) {
-        let (triangle, (projection, _)) =
-            CompositeShapeRef(&self.trimesh).project_local_point_and_get_feature(&Point3::from(*p));
-        (projection.point.coords, triangle)
+    pub fn project(&self, p: &Point3<f64>) -> (Point3<f64>, u32) {
+        let (triangle, (projection, _)) = CompositeShapeRef(&self.trimesh).project_local_point_and_get_feature(p);
+        (projection.point, triangle)
     }
 }

@@ -7,7 +7,7 @@
 mod support;
 use support::straight_push;
 
-use ftloc_core::{ContactResult, LineOfAction, Wrench};
+use ftloc_core::{ContactResult, LineOfAction, PointFix, Wrench};
 use ftloc_mesh::on_mesh::line_point_covariance;
 use ftloc_mesh::{MeshConfig, MeshFlag, MeshUnit, Source, ToolMesh, load_mesh, locate_on_mesh, parse_pose};
 use nalgebra::{Isometry3, Matrix3, Matrix6, Point3, Vector3, Vector6};
@@ -114,7 +114,7 @@ fn binary_and_ascii_stl_and_obj_load_the_same_closed_box_and_a_reversed_one_is_t
     let id = Isometry3::identity();
     let load = |name: &str, unit| load_mesh(&dir.path().join(name), unit, &id).unwrap();
     let down = Vector3::new(0.0, 0.0, -1.0);
-    let from = Vector3::new(0.005, 0.002, 0.0);
+    let from = Point3::new(0.005, 0.002, 0.0);
     for (name, unit) in [
         ("b.stl", MeshUnit::Metre),
         ("a.stl", MeshUnit::Millimetre),
@@ -144,12 +144,12 @@ fn binary_and_ascii_stl_and_obj_load_the_same_closed_box_and_a_reversed_one_is_t
     let moved = load_mesh(&dir.path().join("b.stl"), MeshUnit::Metre, &pose)
         .unwrap()
         .mesh;
-    let hits = moved.line_hits(&Vector3::new(0.015, 0.0, 0.0), &down);
+    let hits = moved.line_hits(&Point3::new(0.015, 0.0, 0.0), &down);
     assert!(
         hits.is_empty(),
         "x = 15 mm is outside the turned box (half width 10 mm along x): {hits:?}"
     );
-    let hits = moved.line_hits(&Vector3::new(0.005, 0.015, 0.0), &down);
+    let hits = moved.line_hits(&Point3::new(0.005, 0.015, 0.0), &down);
     assert!((hits[0].point.z - 0.1).abs() < 1e-7, "{hits:?}");
     assert!(parse_pose("0,0,0,1,0,0").is_err() && parse_pose("0,0,0,0,0,0,0").is_err());
     assert!(parse_pose("0,0,nan,1,0,0,0").is_err());
@@ -173,7 +173,7 @@ impl Gauss {
 #[test]
 fn the_entry_points_covariance_matches_a_monte_carlo_of_the_mean_wrench() {
     let mesh = to_mesh(&cuboid([-0.04, -0.03, 0.03], [0.04, 0.03, 0.13]));
-    let point = Vector3::new(0.04, 0.006, 0.095);
+    let point = Point3::new(0.04, 0.006, 0.095);
     // Oblique to the face, so that the in-plane motion is not just the line's.
     let force = Vector3::new(-8.0, 3.0, -2.0);
     let sd = Vector6::new(0.05, 0.05, 0.06, 0.002, 0.002, 0.0015);
@@ -181,7 +181,7 @@ fn the_entry_points_covariance_matches_a_monte_carlo_of_the_mean_wrench() {
     let contact = straight_push(point, force, noise);
     let e = locate_on_mesh(&mesh, &contact, &MeshConfig::default());
     assert_eq!(e.source, Source::Mesh);
-    assert!((e.point.unwrap() - point).norm() < 1e-9);
+    assert!((e.point().unwrap() - point).norm() < 1e-9);
     let mean = contact.mean_wrench.unwrap();
     let predicted = line_point_covariance(&mean, &point, &Vector3::x(), &force.normalize(), 0.0).unwrap();
     let mut g = Gauss(7);
@@ -221,25 +221,25 @@ fn two_fingers_make_a_push_ambiguous_and_a_miss_is_flagged() {
     let noise = Matrix6::from_diagonal(&Vector6::new(1e-4, 1e-4, 1e-4, 1e-7, 1e-7, 1e-7));
     // Pushed along -x at the outer face of the +x finger: the line also
     // enters the other finger's inner face.
-    let c = straight_push(Vector3::new(0.03, 0.0, 0.08), Vector3::new(-5.0, 0.0, 0.0), noise);
+    let c = straight_push(Point3::new(0.03, 0.0, 0.08), Vector3::new(-5.0, 0.0, 0.0), noise);
     let e = locate_on_mesh(&mesh, &c, &MeshConfig::default());
     assert_eq!(e.source, Source::Mesh);
     assert_eq!(e.inward_crossings, 2);
     assert_eq!(e.flags, vec![MeshFlag::AmbiguousOnMesh]);
-    assert!((e.point.unwrap() - Vector3::new(0.03, 0.0, 0.08)).norm() < 1e-9);
+    assert!((e.point().unwrap() - Point3::new(0.03, 0.0, 0.08)).norm() < 1e-9);
     // Pushed along -y at the palm's height, between the fingers: the line
     // meets no finger.
-    let c = straight_push(Vector3::new(0.0, 0.01, 0.08), Vector3::new(0.0, -5.0, 0.0), noise);
+    let c = straight_push(Point3::new(0.0, 0.01, 0.08), Vector3::new(0.0, -5.0, 0.0), noise);
     let e = locate_on_mesh(&mesh, &c, &MeshConfig::default());
     assert_eq!(e.source, Source::Wrench);
     assert_eq!(e.flags, vec![MeshFlag::MissesMesh]);
     // A pull (the force leaving the surface) enters nowhere from outside
     // the side it acts on: the line along +x at the outer +x face enters
     // only the -x finger's outer face, far away, which is still reported.
-    let c = straight_push(Vector3::new(0.03, 0.0, 0.08), Vector3::new(5.0, 0.0, 0.0), noise);
+    let c = straight_push(Point3::new(0.03, 0.0, 0.08), Vector3::new(5.0, 0.0, 0.0), noise);
     let e = locate_on_mesh(&mesh, &c, &MeshConfig::default());
     assert!(
-        (e.point.unwrap() - Vector3::new(-0.03, 0.0, 0.08)).norm() < 1e-9,
+        (e.point().unwrap() - Point3::new(-0.03, 0.0, 0.08)).norm() < 1e-9,
         "{e:?}"
     );
     assert_eq!(e.flags, vec![MeshFlag::AmbiguousOnMesh]);
@@ -247,11 +247,12 @@ fn two_fingers_make_a_push_ambiguous_and_a_miss_is_flagged() {
 
 /// An observable contact: the point `p` with covariance `c`, the force
 /// along `force`.
-fn observable(p: Vector3<f64>, c: Matrix3<f64>, force: Vector3<f64>) -> ContactResult {
+fn observable(p: Point3<f64>, c: Matrix3<f64>, force: Vector3<f64>) -> ContactResult {
     let mut r = straight_push(p, force, Matrix6::identity() * 1e-6);
-    r.estimate.point = Some(p);
-    r.estimate.covariance = Some(c);
-    r.estimate.diagnostics.observable = true;
+    r.estimate.fix = Some(PointFix {
+        point: p,
+        covariance: c,
+    });
     r
 }
 
@@ -266,19 +267,19 @@ fn a_point_over_the_gap_between_fingers_is_off_the_surface_and_a_near_one_is_fus
     // plane z = 0.1 holds it, the surface does not.
     let e = locate_on_mesh(
         &mesh,
-        &observable(Vector3::new(0.0, 0.0, 0.1), c, down),
+        &observable(Point3::new(0.0, 0.0, 0.1), c, down),
         &MeshConfig::default(),
     );
     assert_eq!(e.source, Source::Wrench, "{e:?}");
     assert_eq!(e.flags, vec![MeshFlag::OffSurface]);
     // 0.1 mm above a finger's top face: fused with it.
-    let p = Vector3::new(0.02, 0.003, 0.1001);
+    let p = Point3::new(0.02, 0.003, 0.1001);
     let e = locate_on_mesh(&mesh, &observable(p, c, down), &MeshConfig::default());
     assert_eq!(e.source, Source::Fused, "{e:?}");
-    let q = e.point.unwrap();
+    let q = e.point().unwrap();
     // Equal sigmas of the point and of the surface: the offset halves.
     assert!((q.z - 0.10005).abs() < 1e-9 && (q.xy() - p.xy()).norm() < 1e-9, "{q:?}");
-    assert!(e.covariance.unwrap()[(2, 2)] < 0.6 * c[(2, 2)]);
+    assert!(e.covariance().unwrap()[(2, 2)] < 0.6 * c[(2, 2)]);
     let chi = e.surface_chi_square.unwrap();
     // d² / (σ² + σ_s²) = 1e-8 / (1e-8 + 1e-8)
     assert!((chi - 0.5).abs() < 1e-6, "{chi}");

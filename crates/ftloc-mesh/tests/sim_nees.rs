@@ -80,12 +80,12 @@ fn run(cone_deg: f64, seeds: std::ops::RangeInclusive<u64>, source: Source) -> V
         let results = locate_all(&sim.samples, &LocateConfig::default()).unwrap();
         assert_eq!(results.len(), sim.truth.events.len(), "seed {seed}");
         for (r, t) in results.iter().zip(&sim.truth.events) {
-            assert_eq!(r.estimate.diagnostics.observable, cone_deg > 0.0, "seed {seed}");
+            assert_eq!(r.estimate.observable(), cone_deg > 0.0, "seed {seed}");
             let e = locate_on_mesh(&mesh, r, &MeshConfig::default());
             assert_eq!(e.source, source, "seed {seed} event {}: {e:?}", t.index);
             assert!(e.flags.is_empty(), "seed {seed}: {e:?}");
-            let (p, c, n) = (e.point.unwrap(), e.covariance.unwrap(), e.normal.unwrap());
-            let err = p - Vector3::from(t.point_in_sensor);
+            let (p, c, n) = (e.point().unwrap(), e.covariance().unwrap(), e.normal.unwrap());
+            let err = p - Point3::from(t.point_in_sensor);
             let full = err.dot(&(c.try_inverse().unwrap() * err));
             let helper = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
             let t1 = n.cross(&helper).normalize();

@@ -545,14 +545,14 @@ impl PyStreamingEstimator {
     /// None (no contact, not observable yet).
     #[getter]
     fn estimate<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        let p = self.inner.current_estimate()?.point?;
+        let p = self.inner.current_estimate()?.point()?;
         Some(PyArray1::from_vec(py, vec![p.x, p.y, p.z]))
     }
 
     /// The running point's 3x3 covariance (m²), or None.
     #[getter]
     fn covariance<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let Some(c) = self.inner.current_estimate().and_then(|e| e.covariance) else {
+        let Some(c) = self.inner.current_estimate().and_then(|e| e.covariance()) else {
             return Ok(None);
         };
         let rows: Vec<f64> = (0..3).flat_map(|r| (0..3).map(move |k| c[(r, k)])).collect();
@@ -565,7 +565,7 @@ impl PyStreamingEstimator {
     fn line<'py>(&self, py: Python<'py>) -> Option<PointAndDirection<'py>> {
         let l = self.inner.current_estimate()?.line;
         Some((
-            PyArray1::from_vec(py, l.point.as_slice().to_vec()),
+            PyArray1::from_vec(py, l.point.coords.as_slice().to_vec()),
             PyArray1::from_vec(py, l.direction.as_slice().to_vec()),
         ))
     }

@@ -17,7 +17,7 @@
 //! residual `rᵢ` shifted by `B(p) δ`), adding `J (Σ/n_b) Jᵀ`. The same
 //! expression is used by `ftloc_core::pipeline` for its reported covariance.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Point3, Vector3};
 
 use ftloc_core::noise::residual_map;
 use ftloc_core::wrench::skew;
@@ -34,7 +34,7 @@ use crate::error::Result;
 /// Non-finite input.
 pub fn bound_covariance(
     forces: &[Vector3<f64>],
-    point: &Vector3<f64>,
+    point: &Point3<f64>,
     noise: &NoiseModel,
     baseline_samples: Option<f64>,
 ) -> Result<Option<Matrix3<f64>>> {

@@ -25,7 +25,7 @@
 //! load: `p_k(τ) = p_k + (F(τ) / F_peak) · migration_k`, so the point at zero
 //! force is `p_k` and at the nominal peak force `p_k + migration_k`.
 
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::dmath::{cos, radians, sin, tan, tangent_basis};
@@ -254,7 +254,7 @@ pub struct ContactSpec {
     /// A name for the report (the site on the tool).
     pub label: String,
     /// The contact point at zero force (m, sensor frame).
-    pub point_in_sensor: Vector3<f64>,
+    pub point_in_sensor: Point3<f64>,
     /// Unit direction in which the environment pushes the tool (sensor
     /// frame): the friction cone's axis, normally the inward surface normal.
     pub push_direction: Vector3<f64>,

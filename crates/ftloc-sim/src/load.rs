@@ -18,7 +18,7 @@
 //! The truth lists each load as an event of kind `cable` whose interval is
 //! the catch (the ramp), with `load_until_secs` the end of the log.
 
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use ftloc_core::Wrench;
@@ -32,7 +32,7 @@ pub struct LoadSpec {
     /// A name for the report (where it pulls).
     pub label: String,
     /// Where the load acts (m, sensor frame).
-    pub point_in_sensor: Vector3<f64>,
+    pub point_in_sensor: Point3<f64>,
     /// Unit direction of the force on the tool (sensor frame).
     pub direction: Vector3<f64>,
     /// The force once caught (N).
@@ -96,7 +96,7 @@ mod tests {
     fn the_load_rises_over_its_ramp_then_stays_on_its_line() {
         let load = LoadSpec {
             label: "cable".into(),
-            point_in_sensor: Vector3::new(0.01, 0.0, 0.08),
+            point_in_sensor: Point3::new(0.01, 0.0, 0.08),
             direction: Vector3::new(0.6, 0.0, -0.8),
             force_n: 2.0,
             t_start_secs: 1.0,
@@ -108,7 +108,7 @@ mod tests {
         for t in [1.2, 1.7, 100.0] {
             let w = load.wrench(t);
             assert_relative_eq!(w.force, load.direction * 2.0, epsilon = 1e-12);
-            assert_relative_eq!(w.torque, load.point_in_sensor.cross(&w.force), epsilon = 1e-15);
+            assert_relative_eq!(w.torque, load.point_in_sensor.coords.cross(&w.force), epsilon = 1e-15);
         }
     }
 }

@@ -19,7 +19,7 @@
 //! The log's first sample is at `t = 0`; events may start before it (a
 //! negative `lead_in_secs`: the log starts in contact).
 
-use nalgebra::{UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Point3, UnitQuaternion, Vector3, Vector6};
 
 use ftloc_core::{ImuReading, Sample, Wrench};
 
@@ -38,7 +38,7 @@ use crate::truth::{ContactTruth, EventTruth, FaultTruth, NoiseTruth, SpikeTruth,
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointForce {
     /// Point of application (m).
-    pub point_in_sensor: Vector3<f64>,
+    pub point_in_sensor: Point3<f64>,
     /// Force on the tool (N).
     pub force: Vector3<f64>,
 }
@@ -233,8 +233,8 @@ fn contact_event_truth(s: &Scenario, e: &ScheduledEvent) -> EventTruth {
         .iter()
         .map(|c| ContactTruth {
             label: c.label.clone(),
-            point_in_sensor: arr(&(c.point_in_sensor + c.migration_m.unwrap_or_default())),
-            point_at_zero_force: arr(&c.point_in_sensor),
+            point_in_sensor: arr(&(c.point_in_sensor.coords + c.migration_m.unwrap_or_default())),
+            point_at_zero_force: arr(&c.point_in_sensor.coords),
             push_direction: arr(&c.push_direction),
             share: c.share,
             cone_half_angle_deg: c.cone_half_angle_deg,
@@ -272,7 +272,7 @@ fn load_event_truth(l: &LoadSpec, duration_secs: f64) -> EventTruth {
         kind: "cable".into(),
         t_start: l.t_start_secs,
         t_end: l.t_caught_secs(),
-        point_in_sensor: arr(&l.point_in_sensor),
+        point_in_sensor: arr(&l.point_in_sensor.coords),
         observable: false,
         single_contact: true,
         peak_force_n: l.force_n,
@@ -280,8 +280,8 @@ fn load_event_truth(l: &LoadSpec, duration_secs: f64) -> EventTruth {
         max_cone_angle_deg: 0.0,
         contacts: vec![ContactTruth {
             label: l.label.clone(),
-            point_in_sensor: arr(&l.point_in_sensor),
-            point_at_zero_force: arr(&l.point_in_sensor),
+            point_in_sensor: arr(&l.point_in_sensor.coords),
+            point_at_zero_force: arr(&l.point_in_sensor.coords),
             push_direction: arr(&l.direction),
             share: 1.0,
             cone_half_angle_deg: 0.0,

@@ -5,7 +5,7 @@
 //! (m, sensor frame) and the tool's outward unit normal there. The
 //! environment pushes the tool along `-normal` (plus friction).
 
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::dmath::{cos, radians, sin};
@@ -139,7 +139,7 @@ pub type SurfaceMesh = (Vec<[f64; 3]>, Vec<[u32; 3]>);
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactGeometry {
     /// The point (m).
-    pub point_in_sensor: Vector3<f64>,
+    pub point_in_sensor: Point3<f64>,
     /// The tool's outward unit normal at the point.
     pub outward_normal: Vector3<f64>,
 }
@@ -385,7 +385,7 @@ fn probe_tip(length_m: f64, tip_radius_m: f64, polar_deg: f64, azimuth_deg: f64)
     let d = Vector3::new(sin(th) * cos(ph), sin(th) * sin(ph), cos(th));
     let centre = Vector3::new(0.0, 0.0, length_m - tip_radius_m);
     Some(ContactGeometry {
-        point_in_sensor: centre + d * tip_radius_m,
+        point_in_sensor: Point3::from(centre + d * tip_radius_m),
         outward_normal: d,
     })
 }
@@ -405,7 +405,7 @@ fn probe_shaft(
     let ph = radians(azimuth_deg);
     let d = Vector3::new(cos(ph), sin(ph), 0.0);
     Some(ContactGeometry {
-        point_in_sensor: d * shaft_radius_m + Vector3::new(0.0, 0.0, z_m),
+        point_in_sensor: Point3::from(d * shaft_radius_m + Vector3::new(0.0, 0.0, z_m)),
         outward_normal: d,
     })
 }
@@ -431,7 +431,7 @@ fn box_face(
     let mut n = Vector3::zeros();
     n[axis] = sign;
     Some(ContactGeometry {
-        point_in_sensor: p + Vector3::new(0.0, 0.0, centre_z_m),
+        point_in_sensor: Point3::from(p + Vector3::new(0.0, 0.0, centre_z_m)),
         outward_normal: n,
     })
 }
@@ -460,7 +460,7 @@ fn box_edge(
     n[a1] = s1;
     n[a2] = s2;
     Some(ContactGeometry {
-        point_in_sensor: p + Vector3::new(0.0, 0.0, centre_z_m),
+        point_in_sensor: Point3::from(p + Vector3::new(0.0, 0.0, centre_z_m)),
         outward_normal: n.normalize(),
     })
 }
@@ -479,7 +479,7 @@ fn cylinder_side(
     let ph = radians(azimuth_deg);
     let d = Vector3::new(cos(ph), sin(ph), 0.0);
     Some(ContactGeometry {
-        point_in_sensor: d * radius_m + Vector3::new(0.0, 0.0, base_z_m + z_frac * length_m),
+        point_in_sensor: Point3::from(d * radius_m + Vector3::new(0.0, 0.0, base_z_m + z_frac * length_m)),
         outward_normal: d,
     })
 }
@@ -493,7 +493,7 @@ fn cylinder_cap(radius_m: f64, length_m: f64, base_z_m: f64, r_frac: f64, azimut
     let ph = radians(azimuth_deg);
     let p = Vector3::new(cos(ph), sin(ph), 0.0) * (r_frac * radius_m);
     Some(ContactGeometry {
-        point_in_sensor: p + Vector3::new(0.0, 0.0, base_z_m + length_m),
+        point_in_sensor: Point3::from(p + Vector3::new(0.0, 0.0, base_z_m + length_m)),
         outward_normal: Vector3::z(),
     })
 }
@@ -520,7 +520,7 @@ mod tests {
                 azimuth_deg: 0.0,
             })
             .unwrap();
-        assert_relative_eq!(g.point_in_sensor, Vector3::new(0.0, 0.0, 0.150), epsilon = 1e-15);
+        assert_relative_eq!(g.point_in_sensor, Point3::new(0.0, 0.0, 0.150), epsilon = 1e-15);
         assert_relative_eq!(g.outward_normal, Vector3::z(), epsilon = 1e-15);
     }
 

@@ -2,7 +2,7 @@
 //! what `ftloc locate` runs): each contact is recovered within the
 //! Cramér–Rao-derived tolerance.
 
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 use ftloc_core::pipeline::{LocateConfig, Method, locate_all};
 use ftloc_sim::bound::bound_covariance;
@@ -46,12 +46,12 @@ fn check(name: &str, method: Method, seeds: std::ops::Range<u64>) {
                 result.t_start < event.t_end && result.t_end > event.t_start,
                 "event times overlap"
             );
-            let truth = Vector3::from(event.point_in_sensor);
+            let truth = Point3::from(event.point_in_sensor);
             let forces = forces_of_event(&out, result.t_start, result.t_end);
             let bound = bound_covariance(&forces, &truth, &noise, Some(result.baseline.effective_samples()))
                 .unwrap()
                 .expect("observable");
-            let point = result.estimate.point.expect("observable");
+            let point = result.estimate.point().expect("observable");
             let e = point - truth;
             let nees = e.dot(&(bound.try_inverse().unwrap() * e)) * EFFICIENCY_FLOOR;
             assert!(
@@ -88,12 +88,12 @@ fn the_parallel_scenario_gives_only_a_line() {
     assert_eq!(results.len(), 2);
     let (sf, sm) = (noise.force_std_n().max(), noise.torque_std_nm().max());
     for (r, e) in results.iter().zip(&out.truth.events) {
-        assert!(r.estimate.point.is_none(), "a point was invented for parallel forces");
+        assert!(r.estimate.point().is_none(), "a point was invented for parallel forces");
         // The line still passes near the truth point: within 6 sigma of the
         // line's lateral position, sigma = sqrt(sm² + |p|² sf²) / |f| per sample,
         // averaged over the event's samples plus the baseline's.
-        let p = Vector3::from(e.point_in_sensor);
-        let sd_line = (sm * sm + p.norm_squared() * sf * sf).sqrt() / r.peak_force_n;
+        let p = Point3::from(e.point_in_sensor);
+        let sd_line = (sm * sm + p.coords.norm_squared() * sf * sf).sqrt() / r.peak_force_n;
         let n = r.estimate.diagnostics.samples as f64;
         let tolerance = 6.0 * sd_line * (1.0 / n + 1.0 / r.baseline.effective_samples()).sqrt();
         let line = &r.estimate.line;

@@ -30,7 +30,7 @@ fn the_contact_torque_is_p_cross_f_at_the_truth_point() {
             let mut sum_m = Vector3::zeros();
             for (pf, ct) in c.contacts.iter().flatten().zip(&event.contacts) {
                 sum_f += pf.force;
-                sum_m += pf.point_in_sensor.cross(&pf.force);
+                sum_m += pf.point_in_sensor.coords.cross(&pf.force);
                 // Each point is where the truth says: fixed, or on its migration law.
                 let p_expected = if ct.migrates {
                     let fraction = pf.force.norm() / (ct.share * event.peak_force_n);
@@ -38,7 +38,7 @@ fn the_contact_torque_is_p_cross_f_at_the_truth_point() {
                 } else {
                     v(ct.point_in_sensor)
                 };
-                assert_relative_eq!(pf.point_in_sensor, p_expected, epsilon = 1e-12);
+                assert_relative_eq!(pf.point_in_sensor.coords, p_expected, epsilon = 1e-12);
             }
             assert_relative_eq!(c.contact.force, sum_f, epsilon = 1e-12);
             assert_relative_eq!(c.contact.torque, sum_m, epsilon = 1e-12);

@@ -376,7 +376,7 @@ pub const MAX_PLAUSIBLE_LEVER_M: f64 = 3.0;
 fn unit_warnings(results: &[ContactResult], torque_unit: &str, name: &str) -> Option<String> {
     let far = results
         .iter()
-        .map(|r| r.estimate.point.unwrap_or(r.estimate.line.point).norm())
+        .map(|r| r.estimate.point().unwrap_or(r.estimate.line.point).coords.norm())
         .filter(|d| *d > MAX_PLAUSIBLE_LEVER_M)
         .count();
     (far > 0).then(|| {

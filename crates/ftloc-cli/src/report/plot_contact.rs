@@ -344,10 +344,14 @@ fn plane_panel(
         .point
         .filter(|_| matches!(contact.source.as_deref(), Some("mesh" | "fused")))
         .map(|p| Vector3::new(p[0], p[1], p[2]) * 1e3);
-    let centre3: Vector3<f64> = est.point.map(|p| p * 1e3).or(on_mesh).unwrap_or(est.line.point * 1e3);
+    let centre3: Vector3<f64> = est
+        .point()
+        .map(|p| p.coords * 1e3)
+        .or(on_mesh)
+        .unwrap_or(est.line.point.coords * 1e3);
     let centre = (centre3[a], centre3[b]);
-    let half = match (&est.point, &est.covariance) {
-        (Some(_), Some(cov)) => {
+    let half = match est.covariance() {
+        Some(cov) => {
             let (l1, _, _) = eigen2(cov[(a, a)] * 1e6, cov[(b, b)] * 1e6, cov[(a, b)] * 1e6);
             (PANEL_SIGMAS * 3.0 * l1.max(0.0).sqrt()).max(PANEL_MIN_HALF_MM)
         }
@@ -437,7 +441,7 @@ fn plane_panel(
             ))
             .legend(|(px, py)| Circle::new((px + 11, py), 6, INK.stroke_width(2)));
     }
-    if let (Some(_), Some(cov)) = (&est.point, &est.covariance) {
+    if let Some(cov) = &est.covariance() {
         chart
             .draw_series(std::iter::once(PathElement::new(
                 ellipse(cov, (a, b), centre, 1.0),
@@ -498,7 +502,7 @@ fn residual_panel(area: &Area<'_>, plot: &ContactPlot, data: &PlotData, frame: &
         "Torque residual at the estimate, |m − p × f| per sample",
         ("sans-serif", CAPTION_PX).into_font().color(&INK),
     )?;
-    let expected_nmm = match (r.estimate.point, data.noise) {
+    let expected_nmm = match (r.estimate.point(), data.noise) {
         (Some(p), Some(noise)) => Some(noise.residual_covariance(&p).trace().sqrt() * 1e3),
         _ => None,
     };

@@ -315,10 +315,10 @@ impl PlotCollector {
             .filter_map(|s| LineOfAction::from_wrench(&estimated(s)).ok())
             .collect();
         let mut residual_nm = Envelope::new(CONTACT_MAX_BINS);
-        if let Some(p) = r.estimate.point {
+        if let Some(p) = r.estimate.point() {
             for s in in_event() {
                 let w = estimated(s);
-                residual_nm.push(s.time_secs, [(w.torque - p.cross(&w.force)).norm()]);
+                residual_nm.push(s.time_secs, [w.torque_residual(&p).norm()]);
             }
         }
         wrench.shrink_to_fit();

@@ -90,7 +90,7 @@ pub fn wrenches_at(duration_secs: f64, rate_hz: f64, seed: u64) -> Vec<Wrench> {
                     let ph = std::f64::consts::TAU * u;
                     let (sc, cc) = 20f64.to_radians().sin_cos();
                     let f = Vector3::new(sc * ph.cos(), sc * ph.sin(), -cc) * (10.0 * env);
-                    w = w + Wrench::from_point_force(&c.point, &f);
+                    w = w + Wrench::from_point_force(&nalgebra::Point3::from(c.point), &f);
                 }
             }
             Wrench::new(w.force + rng.g3(FORCE_STD_N), w.torque + rng.g3(TORQUE_STD_NM))

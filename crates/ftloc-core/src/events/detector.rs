@@ -591,7 +591,7 @@ mod tests {
         let mut det = EventDetector::new(EventConfig::default(), noise()).unwrap();
         let press = |t: f64| {
             if (0.5..1.0).contains(&t) {
-                Wrench::from_point_force(&Vector3::new(0.0, 0.0, 0.1), &Vector3::new(0.0, 0.0, -2.0))
+                Wrench::from_point_force(&nalgebra::Point3::new(0.0, 0.0, 0.1), &Vector3::new(0.0, 0.0, -2.0))
             } else {
                 Wrench::default()
             }

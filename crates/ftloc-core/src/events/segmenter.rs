@@ -1019,9 +1019,9 @@ impl Segmenter {
         // Without a point, anywhere on the line: its point nearest the
         // origin, free along the line, within LINE_STD_M across it.
         let u = estimate.line.direction;
-        let (p, c) = match (estimate.point, estimate.covariance) {
-            (Some(p), Some(c)) => (p, c),
-            _ => (
+        let (p, c) = match estimate.fix {
+            Some(fix) => (fix.point, fix.covariance),
+            None => (
                 estimate.line.point,
                 (Matrix3::identity() - u * u.transpose()) * (LINE_STD_M * LINE_STD_M)
                     + u * u.transpose() * (LINE_FREE_M * LINE_FREE_M),
@@ -1034,9 +1034,9 @@ impl Segmenter {
             c
         };
         let delta = level.wrench - a.reference;
-        let r = delta.torque - p.cross(&delta.force);
+        let r = delta.torque - p.coords.cross(&delta.force);
         let fx = skew(&delta.force);
-        let tolerance = HOLD_MODEL_TOLERANCE * p.norm() * delta.force.norm();
+        let tolerance = HOLD_MODEL_TOLERANCE * p.coords.norm() * delta.force.norm();
         let v: Matrix3<f64> = self.noise.residual_covariance(&p) / level.effective_samples.max(1.0)
             + fx * c * fx.transpose()
             + Matrix3::identity() * tolerance * tolerance;

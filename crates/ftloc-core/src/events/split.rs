@@ -282,9 +282,10 @@ fn accepts(
     let excess = od.chi_square - od.dof;
     let explains = excess > 0.0 && drop >= config.min_explained * excess;
     // Both parts must fix a point, distinctly.
-    let far_enough = match (l.point, r.point, l.covariance, r.covariance) {
-        (Some(a), Some(b), Some(ca), Some(cb)) => {
-            let d = a - b;
+    let far_enough = match (l.fix, r.fix) {
+        (Some(a), Some(b)) => {
+            let (ca, cb) = (a.covariance, b.covariance);
+            let d = a.point - b.point;
             d.norm() > config.min_distance_m
                 && (ca + cb)
                     .try_inverse()

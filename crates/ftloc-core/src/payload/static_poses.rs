@@ -645,7 +645,7 @@ mod tests {
     fn compensation_removes_the_gravity_wrench() {
         let p = payload();
         let q = UnitQuaternion::from_euler_angles(0.3, -0.2, 0.7);
-        let contact = Wrench::from_point_force(&Vector3::new(0.0, 0.01, 0.15), &Vector3::new(1.0, 0.0, -3.0));
+        let contact = Wrench::from_point_force(&nalgebra::Point3::new(0.0, 0.01, 0.15), &Vector3::new(1.0, 0.0, -3.0));
         let mut s = Sample::new(1.0, contact + p.wrench_in_sensor(&q));
         s.world_from_sensor = Some(q);
         let w = p.compensate(&s).unwrap();

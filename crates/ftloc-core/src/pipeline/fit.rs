@@ -62,7 +62,9 @@ pub(crate) fn fit(
             let s2 = residual_scale(wrenches, &e, noise);
             if s2 > MISMATCH_SCALE {
                 scale = s2;
-                e.covariance = e.covariance.map(|c| c * s2);
+                if let Some(fix) = &mut e.fix {
+                    fix.covariance *= s2;
+                }
             }
             (e, None, None)
         }
@@ -81,13 +83,13 @@ pub(crate) fn fit(
             if r.outlier_fraction > DISAGREEMENT_OUTLIER_FRACTION {
                 widen_by_disagreement(&mut r.estimate, wrenches, noise)?;
             }
-            if r.estimate.point.is_none() {
+            if !r.estimate.observable() {
                 // The consensus can drop the few samples where the force
                 // turns (a press that then holds still): when least squares
                 // over all samples fixes the point and its residuals fit the
                 // noise, that answer stands.
                 let all = lsq::estimate(wrenches, &lsq::LsqConfig::new(*noise))?;
-                if all.point.is_some() && residual_scale(wrenches, &all, noise) <= MISMATCH_SCALE {
+                if all.observable() && residual_scale(wrenches, &all, noise) <= MISMATCH_SCALE {
                     let fit = Fit {
                         estimate: all,
                         scale,
@@ -116,7 +118,7 @@ pub(crate) fn fit(
             // `H⁻¹ + d dᵀ` (whose `d dᵀ` would inflate `J`).
             sensitivity_covariance = lsq::estimate(&input, &lsq::LsqConfig::new(*noise))
                 .ok()
-                .and_then(|r| r.covariance);
+                .and_then(|r| r.covariance());
             (e, None, None)
         }
     };
@@ -164,18 +166,19 @@ fn with_baseline(
 /// every direction (the bias of a mixed event has none that is known):
 /// `C + |d|² I`.
 fn widen_by_disagreement(estimate: &mut Estimate, wrenches: &[Wrench], noise: &NoiseModel) -> Result<()> {
-    let (Some(p), Some(c)) = (estimate.point, estimate.covariance) else {
+    let Some(fix) = &mut estimate.fix else {
         return Ok(());
     };
+    let (p, c) = (fix.point, fix.covariance);
     let all = lsq::estimate(wrenches, &lsq::LsqConfig::new(*noise))?;
-    let Some(q) = all.point else { return Ok(()) };
+    let Some(q) = all.point() else { return Ok(()) };
     let d = p - q;
     let s2 = residual_scale(wrenches, &all, noise).max(1.0);
-    let combined = c + all.covariance.map_or(c, |k| k * s2);
+    let combined = c + all.covariance().map_or(c, |k| k * s2);
     let far = combined.try_inverse().is_some_and(|w| d.dot(&(w * d)) > CHI2_3_999);
     if far {
         // The bias of a mixed event has no known direction: widen in all.
-        estimate.covariance = Some(c + Matrix3::identity() * d.norm_squared());
+        fix.covariance = c + Matrix3::identity() * d.norm_squared();
     }
     Ok(())
 }
@@ -185,7 +188,7 @@ fn widen_by_disagreement(estimate: &mut Estimate, wrenches: &[Wrench], noise: &N
 /// about 1 when the noise model is right, whatever a minority of outliers
 /// does; at the point, or at the line's point when none is observable.
 pub fn residual_scale(wrenches: &[Wrench], estimate: &Estimate, noise: &NoiseModel) -> f64 {
-    let p = estimate.point.unwrap_or(estimate.line.point);
+    let p = estimate.point().unwrap_or(estimate.line.point);
     let Some(w) = noise.residual_covariance(&p).try_inverse() else {
         return 1.0;
     };
@@ -222,9 +225,10 @@ fn add_baseline_uncertainty(
     model: &BaselineModel,
     sensitivity_covariance: Option<Matrix3<f64>>,
 ) {
-    let (Some(p), Some(c)) = (estimate.point, estimate.covariance) else {
+    let Some(fix) = &mut estimate.fix else {
         return;
     };
+    let (p, c) = (fix.point, fix.covariance);
     let sensitivity = sensitivity_covariance.unwrap_or(c);
     let mut before_sum = Vector3::zeros();
     let mut after_sum = Vector3::zeros();
@@ -249,6 +253,6 @@ fn add_baseline_uncertainty(
         }
     }
     if total.iter().all(|x| x.is_finite()) {
-        estimate.covariance = Some(total);
+        fix.covariance = total;
     }
 }

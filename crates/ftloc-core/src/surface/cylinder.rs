@@ -1,6 +1,6 @@
 //! A finite solid cylinder with flat caps.
 
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 use super::{Surface, SurfaceContact, positive_length, pushing_into, unit_vector};
 use crate::error::{Result, ensure_finite};
@@ -11,7 +11,7 @@ use crate::wrench::Wrench;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cylinder {
     /// Centre of the base cap (m).
-    pub base_center: Vector3<f64>,
+    pub base_center: Point3<f64>,
     /// Axis from the base cap to the top cap (unit; normalised when used).
     pub axis: Vector3<f64>,
     /// Distance between the caps (m), > 0.
@@ -25,8 +25,8 @@ impl Cylinder {
     ///
     /// # Errors
     /// Non-finite values, zero axis, non-positive sizes.
-    pub fn new(base_center: Vector3<f64>, axis: Vector3<f64>, length_m: f64, radius_m: f64) -> Result<Self> {
-        ensure_finite(&base_center, "cylinder base_center")?;
+    pub fn new(base_center: Point3<f64>, axis: Vector3<f64>, length_m: f64, radius_m: f64) -> Result<Self> {
+        ensure_finite(&base_center.coords, "cylinder base_center")?;
         Ok(Self {
             base_center,
             axis: unit_vector(&axis, "cylinder axis")?,
@@ -47,7 +47,7 @@ impl Surface for Cylinder {
     /// the cap when its distance to the axis is ≤ r (the closed rim included).
     fn intersect(&self, wrench: &Wrench) -> Result<Option<SurfaceContact>> {
         let line = LineOfAction::from_wrench(wrench)?;
-        ensure_finite(&self.base_center, "cylinder base_center")?;
+        ensure_finite(&self.base_center.coords, "cylinder base_center")?;
         let k = unit_vector(&self.axis, "cylinder axis")?;
         let length = positive_length(self.length_m, "cylinder length_m")?;
         let r = positive_length(self.radius_m, "cylinder radius_m")?;

@@ -36,7 +36,7 @@ pub use plane::Plane;
 pub use probe::Probe;
 pub use sphere::Sphere;
 
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 use crate::error::{CoreError, Result, ensure_finite};
 use crate::line::MIN_FORCE_N;
@@ -51,7 +51,7 @@ pub const GRAZING_COS: f64 = 1e-12;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SurfaceContact {
     /// The contact point (m), in the wrench's frame.
-    pub point: Vector3<f64>,
+    pub point: Point3<f64>,
     /// The surface's unit outward normal there; `force · normal < 0`.
     pub normal: Vector3<f64>,
 }
@@ -75,7 +75,7 @@ pub trait Surface {
 ///
 /// # Errors
 /// A non-finite wrench, an invalid shape.
-pub fn estimate_on_surface(wrenches: &[Wrench], surface: &dyn Surface) -> Result<Option<Vector3<f64>>> {
+pub fn estimate_on_surface(wrenches: &[Wrench], surface: &dyn Surface) -> Result<Option<Point3<f64>>> {
     let mut sum = Vector3::zeros();
     let mut weight_sum = 0.0;
     for wrench in wrenches {
@@ -85,14 +85,14 @@ pub fn estimate_on_surface(wrenches: &[Wrench], surface: &dyn Surface) -> Result
             continue;
         }
         if let Some(contact) = surface.intersect(wrench)? {
-            sum += f2 * contact.point;
+            sum += f2 * contact.point.coords;
             weight_sum += f2;
         }
     }
     if weight_sum > 0.0 {
         let mean = sum / weight_sum;
         if mean.iter().all(|x| x.is_finite()) {
-            return Ok(Some(mean));
+            return Ok(Some(Point3::from(mean)));
         }
         return Err(CoreError::NonFinite {
             what: "mean contact point (forces too large to weight)",
@@ -103,7 +103,7 @@ pub fn estimate_on_surface(wrenches: &[Wrench], surface: &dyn Surface) -> Result
 
 /// The contact if `direction` pushes into the surface of outward `normal`.
 pub(crate) fn pushing_into(
-    point: Vector3<f64>,
+    point: Point3<f64>,
     normal: Vector3<f64>,
     direction: &Vector3<f64>,
 ) -> Option<SurfaceContact> {

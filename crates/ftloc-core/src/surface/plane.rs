@@ -1,6 +1,6 @@
 //! A plane: the boundary of the half-space body behind its outward normal.
 
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 use super::{Surface, SurfaceContact, pushing_into, unit_vector};
 use crate::error::{Result, ensure_finite};
@@ -12,7 +12,7 @@ use crate::wrench::Wrench;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plane {
     /// A point of the plane (m).
-    pub point: Vector3<f64>,
+    pub point: Point3<f64>,
     /// Outward normal (any non-zero length; normalised when used).
     pub normal: Vector3<f64>,
 }
@@ -22,8 +22,8 @@ impl Plane {
     ///
     /// # Errors
     /// Non-finite point, zero or non-finite normal.
-    pub fn new(point: Vector3<f64>, normal: Vector3<f64>) -> Result<Self> {
-        ensure_finite(&point, "plane point")?;
+    pub fn new(point: Point3<f64>, normal: Vector3<f64>) -> Result<Self> {
+        ensure_finite(&point.coords, "plane point")?;
         Ok(Self {
             point,
             normal: unit_vector(&normal, "plane normal")?,
@@ -36,7 +36,7 @@ impl Surface for Plane {
     /// `u·n < 0` (the force pushes into the half-space).
     fn intersect(&self, wrench: &Wrench) -> Result<Option<SurfaceContact>> {
         let line = LineOfAction::from_wrench(wrench)?;
-        ensure_finite(&self.point, "plane point")?;
+        ensure_finite(&self.point.coords, "plane point")?;
         let normal = unit_vector(&self.normal, "plane normal")?;
         let approach = line.direction.dot(&normal);
         if approach >= -super::GRAZING_COS {

@@ -1,6 +1,6 @@
 //! A probe of known length: the source's "traditional" comparison.
 
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 use super::{Surface, SurfaceContact, positive_length, unit_vector};
 use crate::error::Result;
@@ -37,8 +37,10 @@ impl Probe {
     ///
     /// # Errors
     /// As [`Probe::new`].
-    pub fn tip(&self) -> Result<Vector3<f64>> {
-        Ok(unit_vector(&self.axis, "probe axis")? * positive_length(self.length_m, "probe length_m")?)
+    pub fn tip(&self) -> Result<Point3<f64>> {
+        Ok(Point3::from(
+            unit_vector(&self.axis, "probe axis")? * positive_length(self.length_m, "probe length_m")?,
+        ))
     }
 }
 

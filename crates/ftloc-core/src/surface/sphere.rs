@@ -1,6 +1,6 @@
 //! A solid ball.
 
-use nalgebra::Vector3;
+use nalgebra::Point3;
 
 use super::{Surface, SurfaceContact, positive_length, pushing_into};
 use crate::error::{Result, ensure_finite};
@@ -11,7 +11,7 @@ use crate::wrench::Wrench;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sphere {
     /// Centre (m).
-    pub center: Vector3<f64>,
+    pub center: Point3<f64>,
     /// Radius (m), > 0.
     pub radius_m: f64,
 }
@@ -21,8 +21,8 @@ impl Sphere {
     ///
     /// # Errors
     /// Non-finite centre, non-positive or non-finite radius.
-    pub fn new(center: Vector3<f64>, radius_m: f64) -> Result<Self> {
-        ensure_finite(&center, "sphere center")?;
+    pub fn new(center: Point3<f64>, radius_m: f64) -> Result<Self> {
+        ensure_finite(&center.coords, "sphere center")?;
         Ok(Self {
             center,
             radius_m: positive_length(radius_m, "sphere radius_m")?,
@@ -36,7 +36,7 @@ impl Surface for Sphere {
     /// pushes in. Negative discriminant: a miss; zero: a tangent (grazing) line.
     fn intersect(&self, wrench: &Wrench) -> Result<Option<SurfaceContact>> {
         let line = LineOfAction::from_wrench(wrench)?;
-        ensure_finite(&self.center, "sphere center")?;
+        ensure_finite(&self.center.coords, "sphere center")?;
         let r = positive_length(self.radius_m, "sphere radius_m")?;
         let w = line.point - self.center;
         let b = line.direction.dot(&w);

@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use ftloc_core::{NoiseModel, Wrench};
-use nalgebra::{Cholesky, Matrix6, Vector3, Vector6};
+use nalgebra::{Cholesky, Matrix6, Point3, Vector3, Vector6};
 
 /// SplitMix64 (Steele, Lea, Flood 2014): deterministic, good enough for tests.
 pub struct Rng(u64);
@@ -52,8 +52,8 @@ impl Rng {
     }
 
     /// A point uniformly in the cube [-half, half]³.
-    pub fn point_in_cube(&mut self, half_m: f64) -> Vector3<f64> {
-        Vector3::new(
+    pub fn point_in_cube(&mut self, half_m: f64) -> Point3<f64> {
+        Point3::new(
             self.range(-half_m, half_m),
             self.range(-half_m, half_m),
             self.range(-half_m, half_m),
@@ -86,7 +86,7 @@ pub fn cone_forces(
 }
 
 /// Exact wrenches of point forces at `point`.
-pub fn exact_wrenches(point: &Vector3<f64>, forces: &[Vector3<f64>]) -> Vec<Wrench> {
+pub fn exact_wrenches(point: &Point3<f64>, forces: &[Vector3<f64>]) -> Vec<Wrench> {
     forces.iter().map(|f| Wrench::from_point_force(point, f)).collect()
 }
 

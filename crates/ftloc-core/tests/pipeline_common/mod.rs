@@ -5,7 +5,7 @@
 #![allow(dead_code)]
 
 use ftloc_core::{NoiseModel, Payload, Sample, Wrench};
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{Point3, UnitQuaternion, Vector3};
 
 /// SplitMix64 (Steele, Lea, Flood 2014).
 pub struct Rng(u64);
@@ -110,7 +110,7 @@ pub enum Profile {
 #[derive(Debug, Clone, Copy)]
 pub struct Contact {
     /// Contact point in S (m).
-    pub point_m: Vector3<f64>,
+    pub point_m: Point3<f64>,
     /// Start time (s): the force is exactly zero before.
     pub start_secs: f64,
     /// Duration (s): zero after `start + duration` (except ringing).
@@ -129,7 +129,7 @@ pub struct Contact {
 
 impl Contact {
     /// A press into the tool along -z at `point_m` with a 25° cone sweep.
-    pub fn press(point_m: Vector3<f64>, start_secs: f64, duration_secs: f64) -> Self {
+    pub fn press(point_m: Point3<f64>, start_secs: f64, duration_secs: f64) -> Self {
         Self {
             point_m,
             start_secs,

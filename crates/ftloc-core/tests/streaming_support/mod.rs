@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use ftloc_core::{NoiseModel, Sample, Wrench};
-use nalgebra::Vector3;
+use nalgebra::{Point3, Vector3};
 
 /// SplitMix64 with Box–Muller Gaussians.
 pub struct Rng(u64);
@@ -44,8 +44,8 @@ pub struct ContactSpec {
     pub start_secs: f64,
     pub duration_secs: f64,
     /// Point at the start and at the end (moves linearly between them).
-    pub point_start: Vector3<f64>,
-    pub point_end: Vector3<f64>,
+    pub point_start: Point3<f64>,
+    pub point_end: Point3<f64>,
     /// Peak force (N).
     pub peak_force_n: f64,
     /// Half-angle (rad) of the cone the force direction sweeps.
@@ -55,7 +55,7 @@ pub struct ContactSpec {
 }
 
 impl ContactSpec {
-    pub fn fixed(start_secs: f64, point: Vector3<f64>, cone_deg: f64) -> Self {
+    pub fn fixed(start_secs: f64, point: Point3<f64>, cone_deg: f64) -> Self {
         Self {
             start_secs,
             duration_secs: 0.4,
@@ -67,7 +67,7 @@ impl ContactSpec {
         }
     }
 
-    pub fn point_at(&self, t: f64) -> Vector3<f64> {
+    pub fn point_at(&self, t: f64) -> Point3<f64> {
         let s = ((t - self.start_secs) / self.duration_secs).clamp(0.0, 1.0);
         self.point_start + (self.point_end - self.point_start) * s
     }

@@ -489,7 +489,7 @@ mod tests {
     fn sample_line_passes_through_the_contact() {
         let p = Vector3::new(0.01, -0.02, 0.15);
         let f = Vector3::new(1.0, 2.0, -3.0);
-        let (q, d) = sample_line(&Wrench::from_point_force(&p, &f)).unwrap();
+        let (q, d) = sample_line(&Wrench::from_point_force(&nalgebra::Point3::from(p), &f)).unwrap();
         // p - q is parallel to d
         assert!((p - q).cross(&d).norm() < 1e-15);
         assert!(q.dot(&d).abs() < 1e-15);

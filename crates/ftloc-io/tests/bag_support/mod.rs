@@ -196,7 +196,7 @@ pub fn press_log(n: usize, rate_hz: f64, seed: u64) -> Vec<Sample> {
             };
             let noise_f = Vector3::new(rng.symmetric(), rng.symmetric(), rng.symmetric()) * 0.02;
             let noise_m = Vector3::new(rng.symmetric(), rng.symmetric(), rng.symmetric()) * 0.001;
-            let w = Wrench::from_point_force(&contact, &force);
+            let w = Wrench::from_point_force(&nalgebra::Point3::from(contact), &force);
             let mut sample = Sample::new(
                 // times with at most 9 decimals, exactly representable in header stamps
                 (t * 1e6).round() / 1e6,

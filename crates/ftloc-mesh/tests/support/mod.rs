@@ -7,23 +7,21 @@ use ftloc_core::contact::ContactFlags;
 use ftloc_core::estimate::{Diagnostics, Estimate};
 use ftloc_core::events::BaselineModel;
 use ftloc_core::{ContactResult, LineOfAction, MeanWrench, Wrench};
-use nalgebra::{Matrix6, Vector3};
+use nalgebra::{Matrix6, Point3, Vector3};
 
 /// A straight push of `force` at `point` with the mean wrench's covariance
 /// `noise`, as the pipeline reports one: no point, the line.
-pub fn straight_push(point: Vector3<f64>, force: Vector3<f64>, noise: Matrix6<f64>) -> ContactResult {
+pub fn straight_push(point: Point3<f64>, force: Vector3<f64>, noise: Matrix6<f64>) -> ContactResult {
     let wrench = Wrench::from_point_force(&point, &force);
     let line = LineOfAction::from_wrench(&wrench).unwrap();
     ContactResult {
         t_start: 0.0,
         t_end: 1.0,
         estimate: Estimate {
-            point: None,
-            covariance: None,
+            fix: None,
             line,
             diagnostics: Diagnostics {
                 samples: 1000,
-                observable: false,
                 spread_deg: 0.0,
                 min_information: 0.0,
                 weakest_std_m: f64::INFINITY,

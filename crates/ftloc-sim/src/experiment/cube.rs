@@ -9,7 +9,7 @@
 //! face pushes the tool along `Rᵀ N`, and the ball touches the face at
 //! `c − r Rᵀ N` (`c` the ball centre, `r` its radius).
 
-use nalgebra::{Unit, UnitQuaternion, Vector3};
+use nalgebra::{Point3, Unit, UnitQuaternion, Vector3};
 
 use crate::dmath::{atan2, axis_angle, cos, sin, tangent_basis};
 use crate::rng::Rng;
@@ -34,7 +34,7 @@ pub struct Touch {
     /// Face index ([`FACE_NAMES`]).
     pub face: usize,
     /// The touched point in the world (m).
-    pub point_world: Vector3<f64>,
+    pub point_world: Point3<f64>,
     /// Tilt of the probe from the face normal (rad).
     pub tilt_rad: f64,
     /// `world_from_sensor` of the wrist.
@@ -49,7 +49,7 @@ impl Touch {
         let n = face_normal(face);
         let (e1, e2) = tangent_basis(&n);
         let half = 0.5 * CUBE_SIDE_M;
-        let point_world = Vector3::from(CUBE_CENTRE_WORLD_M) + n * half + (e1 * u + e2 * v) * half;
+        let point_world = Point3::from(CUBE_CENTRE_WORLD_M) + n * half + (e1 * u + e2 * v) * half;
         // Probe axis: -n tilted by `tilt` towards the azimuth direction.
         let tilt_dir = e1 * cos(azimuth_rad) + e2 * sin(azimuth_rad);
         let axis_world = (-n * cos(tilt_rad) + tilt_dir * sin(tilt_rad)).normalize();

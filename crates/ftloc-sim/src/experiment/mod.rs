@@ -26,7 +26,7 @@ pub mod parallel;
 pub mod published;
 pub mod trial;
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Point3, Vector3};
 use serde::Serialize;
 
 pub use cube::Touch;
@@ -459,7 +459,7 @@ fn probe_setup(config: &ExperimentConfig, sensor: &SensorModel, touch: &Touch, s
     let centre = tool.tip_centre().unwrap_or_default();
     let contact = ContactSpec {
         label: cube::FACE_NAMES[touch.face].into(),
-        point_in_sensor: centre - n_s * config.tip_radius_m,
+        point_in_sensor: Point3::from(centre - n_s * config.tip_radius_m),
         push_direction: n_s,
         share: 1.0,
         cone_half_angle_deg: config.cone_half_angle_deg,

@@ -15,7 +15,7 @@
 //! measure localisation, not detection (`ftloc locate` detects events
 //! itself; see the round-trip tests).
 
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3};
 use serde::Serialize;
 
 use ftloc_core::paper::{self, PaperConfig};
@@ -115,7 +115,7 @@ pub struct TrialSetup {
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrialOutcome {
     /// The true contact point (m, sensor frame; at peak force when it migrates).
-    pub truth_point: Vector3<f64>,
+    pub truth_point: Point3<f64>,
     /// `world_from_sensor` (to turn errors into the workpiece frame).
     pub world_from_sensor: UnitQuaternion<f64>,
     /// Samples given to the estimators.
@@ -126,7 +126,7 @@ pub struct TrialOutcome {
     pub spread_deg: f64,
     /// Each method's point (indexed by [`ComparedMethod::index`]); `None` when it
     /// gave no point (not observable, no intersection, failure).
-    pub estimates: [Option<Vector3<f64>>; N_METHODS],
+    pub estimates: [Option<Point3<f64>>; N_METHODS],
     /// The Cramér–Rao bound with the baseline term ([`crate::bound`]) at the
     /// truth, from the noise-free forces of the samples used; `None` when singular.
     pub bound: Option<Matrix3<f64>>,
@@ -205,7 +205,7 @@ pub fn run_trial(setup: &TrialSetup) -> Result<TrialOutcome> {
     let clean_forces: Vec<Vector3<f64>> = keep.iter().map(|&k| out.clean[in_event[k]].contact.force).collect();
 
     let noise: NoiseModel = setup.sensor.noise_model()?;
-    let truth_point = Vector3::from(event.point_in_sensor);
+    let truth_point = Point3::from(event.point_in_sensor);
     let mut estimates = [None; N_METHODS];
     if let Some(length) = setup.nominal_probe_length_m {
         let probe = Probe::new(Vector3::z(), length)?;
@@ -219,8 +219,8 @@ pub fn run_trial(setup: &TrialSetup) -> Result<TrialOutcome> {
     let wide = PaperConfig::new(noise).with_pair_stride((used.len() / 8).max(1))?;
     estimates[ComparedMethod::PaperWide.index()] = paper::search(&used, &wide)?.map(|c| c.intersection.point);
     let lsq_estimate = lsq::estimate(&used, &lsq::LsqConfig::new(noise))?;
-    estimates[ComparedMethod::Lsq.index()] = lsq_estimate.point;
-    estimates[ComparedMethod::Robust.index()] = robust::estimate(&used, &RobustConfig::new(noise))?.estimate.point;
+    estimates[ComparedMethod::Lsq.index()] = lsq_estimate.point();
+    estimates[ComparedMethod::Robust.index()] = robust::estimate(&used, &RobustConfig::new(noise))?.estimate.point();
     let bound = bound_covariance(&clean_forces, &truth_point, &noise, Some(baseline.len() as f64))?;
     Ok(TrialOutcome {
         truth_point,

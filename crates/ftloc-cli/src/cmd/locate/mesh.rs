@@ -65,18 +65,17 @@ pub fn apply(mesh: &LoadedMesh, results: &[ContactResult], json: &mut [ContactJs
     let mut warnings = Vec::new();
     for (r, c) in results.iter().zip(json.iter_mut()) {
         let e = locate_on_mesh(&mesh.mesh, r, &config);
-        if r.mean_wrench.is_none() && r.estimate.point.is_none() {
+        if r.mean_wrench.is_none() && !r.estimate.observable() {
             warnings.push(format!(
                 "{name}: the event at t = {:.6} s has no mean wrench to intersect with the mesh",
                 r.t_start
             ));
         }
         let wrench_point = c.point;
-        if let (Some(p), Some(cov)) = (e.point, e.covariance) {
+        if let Some(fix) = e.fix {
             let fused = ContactJson::from_estimate(
                 &ftloc_core::Estimate {
-                    point: Some(p),
-                    covariance: Some(cov),
+                    fix: Some(fix),
                     ..r.estimate
                 },
                 c.t_start,
