@@ -1,7 +1,7 @@
 //! One timestamped sample of a wrench stream, with the sensor's motion when
 //! the log has it.
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{Point3, UnitQuaternion, Vector3};
 
 use crate::wrench::Wrench;
 
@@ -30,7 +30,7 @@ pub struct Sample {
     /// The sensor origin's position in the world (m), when known: with the
     /// orientation, the sensor's pose, from which its velocities and
     /// accelerations are derived.
-    pub sensor_position_in_world: Option<Vector3<f64>>,
+    pub sensor_position_in_world: Option<Point3<f64>>,
     /// An IMU reading at the sensor origin, when the log has one.
     pub imu: Option<ImuReading>,
 }

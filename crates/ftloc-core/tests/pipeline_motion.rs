@@ -152,7 +152,7 @@ fn log(motion: Motion, contacts: &[Contact], imu: bool, seed: u64) -> Vec<Sample
                 });
             } else {
                 s.world_from_sensor = Some(motion.rotation(t));
-                s.sensor_position_in_world = Some(motion.position(t));
+                s.sensor_position_in_world = Some(Point3::from(motion.position(t)));
             }
             s
         })

@@ -55,7 +55,11 @@ fn assert_motion(samples: &[Sample], exact: bool) {
         let q = s.world_from_sensor.expect("orientation");
         // The quaternion is normalised on reading: equal to rounding.
         assert!(q.angle_to(&truth.rotation) < 1e-14, "sample {k}");
-        assert_eq!(s.sensor_position_in_world, Some(truth.translation.vector), "sample {k}");
+        assert_eq!(
+            s.sensor_position_in_world,
+            Some(truth.translation.vector.into()),
+            "sample {k}"
+        );
         let imu = s.imu.expect("an IMU reading");
         let expected = motion.imu(t);
         if exact {

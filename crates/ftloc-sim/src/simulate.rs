@@ -688,7 +688,7 @@ impl Simulator {
             time_secs: t,
             wrench: reading,
             world_from_sensor: output.orientation_columns.then_some(pose.world_from_sensor),
-            sensor_position_in_world: output.position_columns.then_some(pose.position_in_world),
+            sensor_position_in_world: output.position_columns.then_some(pose.position_in_world.into()),
             imu,
         };
         let clean = CleanSample {

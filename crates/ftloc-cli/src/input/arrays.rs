@@ -171,7 +171,7 @@ impl<'a> ArrayInput<'a> {
             }
             Ok(Some(Vector3::new(v[0], v[1], v[2])))
         };
-        let sensor_position_in_world = vector("position", self.log.position)?;
+        let sensor_position_in_world = vector("position", self.log.position)?.map(nalgebra::Point3::from);
         let imu = match (vector("accel", self.log.accel)?, vector("gyro", self.log.gyro)?) {
             (Some(a), Some(w)) => Some(ImuReading {
                 specific_force_in_sensor: a,

@@ -32,7 +32,7 @@ pub mod compensator;
 pub mod differentiator;
 pub mod tracker;
 
-use nalgebra::{SVector, UnitQuaternion, Vector3, Vector4};
+use nalgebra::{Point3, SVector, UnitQuaternion, Vector3, Vector4};
 
 pub use compensator::Compensator;
 pub use differentiator::{Derivatives, Differentiator};
@@ -67,7 +67,7 @@ impl Kinematics {
 /// huge false derivative), which it updates.
 pub fn pose_vector(
     last: &mut Option<Vector4<f64>>,
-    position: &Vector3<f64>,
+    position: &Point3<f64>,
     orientation: &UnitQuaternion<f64>,
 ) -> SVector<f64, 7> {
     let mut q = orientation.into_inner().coords;

@@ -307,7 +307,7 @@ fn check(sample: &Sample, source: MotionSource) -> Result<()> {
             let q = sample
                 .world_from_sensor
                 .ok_or(missing("orientation (qw, qx, qy, qz)"))?;
-            crate::error::ensure_finite(&p, "position")?;
+            crate::error::ensure_finite(&p.coords, "position")?;
             crate::error::ensure_finite(&q.coords, "orientation")?;
         }
         MotionSource::Orientation => {

@@ -522,7 +522,7 @@ mod tests {
             angular_acceleration_in_sensor: alpha,
         });
         let mut s = Sample::new(t, w).with_orientation(r);
-        s.sensor_position_in_world = Some(pos);
+        s.sensor_position_in_world = Some(nalgebra::Point3::from(pos));
         s
     }
 

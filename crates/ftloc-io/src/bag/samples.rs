@@ -185,7 +185,7 @@ impl Iterator for BagSamples {
             time_secs: nanos_to_secs(timed.time_ns),
             wrench,
             world_from_sensor: pose.map(|p| p.rotation).or(orientation),
-            sensor_position_in_world: pose.map(|p| p.translation.vector),
+            sensor_position_in_world: pose.map(|p| p.translation.vector.into()),
             imu,
         }))
     }

@@ -701,7 +701,10 @@ impl<R: Read> CsvLogReader<R> {
     /// The row's orientation and position, each when the log has its
     /// columns and the row its cells; `None`: skipped.
     #[allow(clippy::type_complexity)]
-    fn row_pose(&mut self, line: u64) -> Result<Option<(Option<UnitQuaternion<f64>>, Option<Vector3<f64>>)>, LogError> {
+    fn row_pose(
+        &mut self,
+        line: u64,
+    ) -> Result<Option<(Option<UnitQuaternion<f64>>, Option<nalgebra::Point3<f64>>)>, LogError> {
         // A row with every pose cell empty has no pose (a converted bag's
         // sample outside the pose stream); with orientation columns alone an
         // empty cell is a missing value, as it always was.
@@ -737,7 +740,7 @@ impl<R: Read> CsvLogReader<R> {
             Some(columns) => match self.cells(line, &columns)? {
                 Cells::Empty => None,
                 Cells::Missing(column) => return Ok(self.skipped(line, column)),
-                Cells::Values(p) => Some(self.checked(line, &columns, p, 1.0, Motion::Position)?),
+                Cells::Values(p) => Some(self.checked(line, &columns, p, 1.0, Motion::Position)?.into()),
             },
         };
 

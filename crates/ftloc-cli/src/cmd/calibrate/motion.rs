@@ -169,7 +169,7 @@ fn fit_from_pose(
             return Err(missing(s));
         };
         let x = pose_vector(&mut last, &p, &q);
-        positions.push(p);
+        positions.push(p.coords);
         quaternions.push(Vector3::new(x[3], x[4], x[5]));
     }
     let mut dts: Vec<f64> = head.windows(2).map(|w| w[1].time_secs - w[0].time_secs).collect();

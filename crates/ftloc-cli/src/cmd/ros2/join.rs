@@ -173,7 +173,7 @@ impl MotionJoin {
         match pose {
             Some(Lookup::Value(pose)) => {
                 sample.world_from_sensor = Some(pose.rotation);
-                sample.sensor_position_in_world = Some(pose.translation.vector);
+                sample.sensor_position_in_world = Some(pose.translation.vector.into());
             }
             Some(_) => self.without_pose += 1,
             None => {}
