@@ -6,18 +6,12 @@
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
+use ftloc_seeded::SplitMix64;
 
 /// A small valid log: 1 kHz, 1.5 s, one press at (10, -20, 150) mm whose
-/// direction turns, deterministic noise (a fixed LCG, Box-Muller).
+/// direction turns, deterministic Gaussian noise (the seeded generator).
 fn good_log(orientation: bool) -> String {
-    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
-    let mut uniform = move || {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        ((state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    };
-    let mut gauss = move || (-2.0 * uniform().ln()).sqrt() * (std::f64::consts::TAU * uniform()).cos();
+    let mut rng = SplitMix64::new(0x9e37_79b9_7f4a_7c15);
     let p = [0.01, -0.02, 0.15];
     let mut s = String::from("# a test log\nt,fx,fy,fz,tx,ty,tz");
     s.push_str(if orientation { ",qw,qx,qy,qz\n" } else { "\n" });
@@ -36,10 +30,10 @@ fn good_log(orientation: bool) -> String {
         ];
         s.push_str(&format!("{t:.3}"));
         for v in f {
-            s.push_str(&format!(",{:.5}", v + 0.02 * gauss()));
+            s.push_str(&format!(",{:.5}", v + 0.02 * rng.gaussian()));
         }
         for v in m {
-            s.push_str(&format!(",{:.6}", v + 0.002 * gauss()));
+            s.push_str(&format!(",{:.6}", v + 0.002 * rng.gaussian()));
         }
         if orientation {
             s.push_str(",1,0,0,0");
@@ -189,18 +183,12 @@ fn file_does_not_exist() {
 
 #[test]
 fn random_bytes() {
-    // A fixed xorshift stream: binary noise, and noise of printable bytes.
-    let mut x: u64 = 88_172_645_463_325_252;
-    let mut next = move || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        x
-    };
+    // A fixed seeded stream: binary noise, and noise of printable bytes.
+    let mut rng = SplitMix64::new(88_172_645_463_325_252);
     for round in 0..6 {
         let bytes: Vec<u8> = (0..4096)
             .map(|_| {
-                let b = next() as u8;
+                let b = rng.next_u64() as u8;
                 if round % 2 == 0 {
                     b
                 } else {

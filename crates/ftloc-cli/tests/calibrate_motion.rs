@@ -17,6 +17,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use assert_cmd::Command;
+use ftloc_seeded::SplitMix64;
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use serde_json::Value;
 
@@ -36,26 +37,6 @@ const FORCE_SD_N: f64 = 0.05;
 const TORQUE_SD_NM: f64 = 0.002;
 const ACCEL_SD: f64 = 0.02;
 const GYRO_SD: f64 = 0.002;
-
-/// Seeded normal deviates (xorshift64* and Box-Muller).
-struct Normal(u64);
-
-impl Normal {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn next(&mut self) -> f64 {
-        let u = self.uniform().max(1e-300);
-        let v = self.uniform();
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-    fn vector(&mut self, sd: f64) -> Vector3<f64> {
-        Vector3::new(self.next(), self.next(), self.next()) * sd
-    }
-}
 
 /// What the log carries besides the wrench.
 #[derive(Clone, Copy, PartialEq)]
@@ -100,7 +81,7 @@ fn write_log(dir: &Path, name: &str, columns: Columns, motion: &Motion, secs: f6
     let (m, c) = (MASS_KG, Vector3::from(COM_M));
     let ic = Matrix3::from_fn(|i, j| INERTIA_KGM2[i][j]);
     let (fb, tb) = (Vector3::from(FORCE_BIAS_N), Vector3::from(TORQUE_BIAS_NM));
-    let mut rng = Normal(0x9e37_79b9_7f4a_7c15 ^ seed.wrapping_mul(0xd1b5_4a32_d192_ed03));
+    let mut rng = SplitMix64::new(seed.wrapping_mul(0xd1b5_4a32_d192_ed03));
     let mut csv = String::from("t,fx,fy,fz,tx,ty,tz");
     csv += match columns {
         Columns::Imu => ",ax,ay,az,wx,wy,wz\n",
@@ -120,13 +101,13 @@ fn write_log(dir: &Path, name: &str, columns: Columns, motion: &Motion, secs: f6
         let f_payload = m * (gamma - alpha.cross(&c) - omega.cross(&omega.cross(&c)));
         let f = fb + f_payload;
         let tau = tb + c.cross(&f_payload) - ic * alpha - omega.cross(&(ic * omega));
-        let f = f + rng.vector(FORCE_SD_N);
-        let tau = tau + rng.vector(TORQUE_SD_NM);
+        let f = f + rng.gaussian3(FORCE_SD_N);
+        let tau = tau + rng.gaussian3(TORQUE_SD_NM);
         write!(csv, "{t:.6},{},{},{},{},{},{}", f.x, f.y, f.z, tau.x, tau.y, tau.z).unwrap();
         match columns {
             Columns::Imu => {
-                let a = -gamma + rng.vector(ACCEL_SD);
-                let w = omega + rng.vector(GYRO_SD);
+                let a = -gamma + rng.gaussian3(ACCEL_SD);
+                let w = omega + rng.gaussian3(GYRO_SD);
                 writeln!(csv, ",{},{},{},{},{},{}", a.x, a.y, a.z, w.x, w.y, w.z).unwrap();
             }
             Columns::Pose => {

@@ -9,28 +9,9 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use ftloc_core::{NoiseModel, Wrench, lsq, paper, robust};
+// The seeded generator: the data are the same on every run.
+use ftloc_seeded::SplitMix64;
 use nalgebra::Vector3;
-
-/// Deterministic SplitMix64 + Box–Muller: the data are the same on every run.
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-    fn gaussian(&mut self) -> f64 {
-        let u1 = 1.0 - self.uniform();
-        let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
-    fn vector(&mut self, sd: f64) -> Vector3<f64> {
-        Vector3::new(self.gaussian(), self.gaussian(), self.gaussian()) * sd
-    }
-}
 
 const FORCE_STD_N: f64 = 0.05;
 const TORQUE_STD_NM: f64 = 0.002;
@@ -38,18 +19,21 @@ const TORQUE_STD_NM: f64 = 0.002;
 /// `n` noisy samples of a contact at (0.02, -0.01, 0.15) m with forces of
 /// 3–10 N sweeping a 25° cone; `outlier_share` of them replaced by random wrenches.
 fn collision(n: usize, outlier_share: f64, seed: u64) -> Vec<Wrench> {
-    let mut rng = Rng(seed);
+    let mut rng = SplitMix64::new(seed);
     let p = Vector3::new(0.02, -0.01, 0.15);
     (0..n)
         .map(|i| {
             if (i as f64 + 0.5) / n as f64 * 10.0 % 1.0 < outlier_share {
-                return Wrench::new(rng.vector(5.0), rng.vector(0.5));
+                return Wrench::new(rng.gaussian3(5.0), rng.gaussian3(0.5));
             }
             let phase = i as f64 / n as f64 * std::f64::consts::TAU * 3.0;
             let tilt = 25f64.to_radians() * (0.3 + 0.7 * rng.uniform());
             let dir = Vector3::new(tilt.sin() * phase.cos(), tilt.sin() * phase.sin(), -tilt.cos());
             let f = dir * (3.0 + 7.0 * rng.uniform());
-            Wrench::new(f + rng.vector(FORCE_STD_N), p.cross(&f) + rng.vector(TORQUE_STD_NM))
+            Wrench::new(
+                f + rng.gaussian3(FORCE_STD_N),
+                p.cross(&f) + rng.gaussian3(TORQUE_STD_NM),
+            )
         })
         .collect()
 }

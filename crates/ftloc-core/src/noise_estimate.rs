@@ -353,6 +353,7 @@ fn median_in_place(v: &mut [f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ftloc_seeded::SplitMix64;
 
     #[test]
     fn differences_see_the_noise_not_the_motion() {
@@ -390,27 +391,17 @@ mod tests {
         assert!(noise_sd_from_differences(&v, 4).is_none());
     }
 
-    /// Deterministic approximately Gaussian noise (sum of 12 uniforms - 6).
-    struct Rng(u64);
-    impl Rng {
-        fn uniform(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn gauss(&mut self) -> f64 {
-            (0..12).map(|_| self.uniform()).sum::<f64>() - 6.0
-        }
-    }
-
-    fn quiet(n: usize, sf: f64, sm: f64, rng: &mut Rng) -> Vec<Wrench> {
+    /// `n` wrenches of a constant load in Gaussian noise of sds `sf` (N) and `sm` (N·m).
+    fn quiet(n: usize, sf: f64, sm: f64, rng: &mut SplitMix64) -> Vec<Wrench> {
         (0..n)
             .map(|_| {
                 Wrench::new(
-                    Vector3::new(1.0 + sf * rng.gauss(), -2.0 + sf * rng.gauss(), 3.0 + sf * rng.gauss()),
-                    Vector3::new(sm * rng.gauss(), sm * rng.gauss(), 0.5 + sm * rng.gauss()),
+                    Vector3::new(
+                        1.0 + sf * rng.gaussian(),
+                        -2.0 + sf * rng.gaussian(),
+                        3.0 + sf * rng.gaussian(),
+                    ),
+                    Vector3::new(sm * rng.gaussian(), sm * rng.gaussian(), 0.5 + sm * rng.gaussian()),
                 )
             })
             .collect()
@@ -418,7 +409,7 @@ mod tests {
 
     #[test]
     fn robust_std_is_close_to_the_truth() {
-        let mut rng = Rng(3);
+        let mut rng = SplitMix64::new(3);
         let ws = quiet(4000, 0.05, 0.002, &mut rng);
         let n = estimate_noise(&ws).unwrap();
         // MAD-based σ has relative sd ≈ 1.17/√(2n) ≈ 1.3 %: 5 sd = 7 %.
@@ -447,7 +438,7 @@ mod tests {
 
     #[test]
     fn the_quiet_window_is_preferred_over_a_contact() {
-        let mut rng = Rng(11);
+        let mut rng = SplitMix64::new(11);
         let ws = quiet(600, 0.05, 0.002, &mut rng);
         let mut samples: Vec<Sample> = ws
             .iter()

@@ -11,12 +11,12 @@
 //!    If fewer than two samples survive, the check is skipped (the data then
 //!    look like torsion or a second contact; the diagnostics' pitch and
 //!    chi-square say so).
-//! 2. **RANSAC** (MSAC cost). Draw two samples (own deterministic SplitMix64
-//!    generator, [`RobustConfig::seed`]); skip the pair when the angle of
-//!    their forces is below [`RobustConfig::min_pair_angle_deg`]; the
-//!    hypothesis is the midpoint of the exact closest points of their lines
-//!    ([`crate::closest_points`]). Each sample scores `min(d², gate)` with
-//!    `d² = rᵀ Σr(p)⁻¹ r`, `r = m - p × f`, `gate =`
+//! 2. **RANSAC** (MSAC cost). Draw two samples (the workspace's seeded
+//!    [`SplitMix64`] of `ftloc-seeded`, from [`RobustConfig::seed`]); skip
+//!    the pair when the angle of their forces is below
+//!    [`RobustConfig::min_pair_angle_deg`]; the hypothesis is the midpoint
+//!    of the exact closest points of their lines ([`crate::closest_points`]).
+//!    Each sample scores `min(d², gate)` with `d² = rᵀ Σr(p)⁻¹ r`, `r = m - p × f`, `gate =`
 //!    [`RobustConfig::inlier_chi2`]; the least total cost wins. The number of
 //!    hypotheses adapts, `K = log(1-0.999)/log(1-w²)` for the best inlier
 //!    fraction `w` so far, capped by [`RobustConfig::ransac_iterations`].
@@ -89,6 +89,7 @@
 //! * A. Bicchi, J. K. Salisbury, D. L. Brock, "Contact sensing from force
 //!   measurements", IJRR 12(3), 1993.
 
+use ftloc_seeded::SplitMix64;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 use crate::error::{CoreError, Result};
@@ -261,24 +262,6 @@ pub struct RobustEstimate {
     pub inliers: usize,
     /// `1 - inliers / N`.
     pub outlier_fraction: f64,
-}
-
-/// Deterministic SplitMix64 generator (Steele, Lea, Flood 2014).
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `0..n` (`n > 0`), by multiply-shift.
-    fn below(&mut self, n: usize) -> usize {
-        ((u128::from(self.next_u64()) * n as u128) >> 64) as usize
-    }
 }
 
 /// Robust estimate of the contact point (see the module docs).
@@ -481,7 +464,7 @@ fn ransac(wrenches: &[Wrench], candidates: &[usize], config: &RobustConfig) -> O
     let noise = &config.lsq.noise;
     let gate = config.inlier_chi2;
     let min_angle_rad = config.min_pair_angle_deg.to_radians();
-    let mut rng = SplitMix64(config.seed);
+    let mut rng = SplitMix64::new(config.seed);
     let mut best: Option<(f64, Vector3<f64>)> = None;
     let mut needed = config.ransac_iterations;
     let mut hypotheses = 0;
@@ -1025,17 +1008,6 @@ mod tests {
     }
 
     #[test]
-    fn the_generator_is_deterministic_and_in_range() {
-        let mut a = SplitMix64(7);
-        let mut b = SplitMix64(7);
-        for _ in 0..100 {
-            let x = a.below(13);
-            assert_eq!(x, b.below(13));
-            assert!(x < 13);
-        }
-    }
-
-    #[test]
     fn the_pitch_statistic_is_normalised_by_the_scatter_of_the_pitch() {
         // Torque noise correlated with the force noise, `δm = A δf + ε` with
         // `A = -½ (|m|/|f|) f̂ m̂ᵀ`: the cross term `2 mᵀΣfm f` then cancels
@@ -1198,17 +1170,6 @@ mod tests {
         assert!(
             not_first > 0,
             "some decomposition puts the largest eigenvalue elsewhere than first"
-        );
-    }
-
-    #[test]
-    fn the_generator_is_splitmix64() {
-        // The published outputs of SplitMix64 from state 0 (Vigna's
-        // reference implementation, splitmix64.c).
-        let mut g = SplitMix64(0);
-        assert_eq!(
-            [g.next_u64(), g.next_u64(), g.next_u64()],
-            [0xE220_A839_7B1D_CDAF, 0x6E78_9E6A_A1B9_65F4, 0x06C4_5D18_8009_454F]
         );
     }
 

@@ -1,35 +1,38 @@
-//! Seeded support for the unit tests: a deterministic generator and
+//! Seeded support for the unit tests: the workspace's generator
+//! ([`ftloc_seeded::SplitMix64`]) seeded as these tests always were, and
 //! Gaussian wrench noise drawn from a [`NoiseModel`] (the integration tests
-//! have their own copy in `tests/common`, which cannot be shared with them).
+//! have their own in `tests/common`, which cannot be shared with them).
 
+use std::ops::{Deref, DerefMut};
+
+use ftloc_seeded::SplitMix64;
 use nalgebra::{Cholesky, Matrix6, Vector3, Vector6};
 
 use crate::noise::NoiseModel;
 use crate::wrench::Wrench;
 
-/// SplitMix64 (Steele, Lea, Flood 2014): deterministic, good enough for tests.
-pub(crate) struct Rng(u64);
+/// The seeded generator of the unit tests: a [`SplitMix64`] (all its draws,
+/// through `Deref`) from the state `seed ^ 0xD1B5_4A32_D192_ED03`, so that a
+/// test's data do not change with the move to the shared generator.
+pub(crate) struct Rng(SplitMix64);
 
 impl Rng {
     /// A generator from a seed.
     pub(crate) fn new(seed: u64) -> Self {
-        Self(seed ^ 0xD1B5_4A32_D192_ED03)
+        Self(SplitMix64::new(seed ^ 0xD1B5_4A32_D192_ED03))
     }
+}
 
-    /// Uniform in [0, 1).
-    pub(crate) fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+impl Deref for Rng {
+    type Target = SplitMix64;
+    fn deref(&self) -> &SplitMix64 {
+        &self.0
     }
+}
 
-    /// Standard normal (Box–Muller).
-    pub(crate) fn gaussian(&mut self) -> f64 {
-        let u1 = 1.0 - self.uniform(); // (0, 1]
-        let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+impl DerefMut for Rng {
+    fn deref_mut(&mut self) -> &mut SplitMix64 {
+        &mut self.0
     }
 }
 

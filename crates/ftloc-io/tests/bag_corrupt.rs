@@ -67,7 +67,7 @@ fn truncated_mcap_files_are_errors() {
 fn corrupt_bytes_never_panic() {
     let dir = bag_support::temp_dir();
     let (plain, zstd, sqlite) = bags(dir.path());
-    let mut rng = bag_support::SplitMix::new(99);
+    let mut rng = ftloc_seeded::SplitMix64::new(99);
     for (file, name) in [
         (mcap_in(&plain), "x.mcap"),
         (mcap_in(&zstd), "x.mcap"),

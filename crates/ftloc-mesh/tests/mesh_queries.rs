@@ -10,6 +10,7 @@ use support::straight_push;
 use ftloc_core::{ContactResult, LineOfAction, Wrench};
 use ftloc_mesh::on_mesh::line_point_covariance;
 use ftloc_mesh::{MeshConfig, MeshFlag, MeshUnit, Source, ToolMesh, load_mesh, locate_on_mesh, parse_pose};
+use ftloc_seeded::SplitMix64;
 use nalgebra::{Isometry3, Matrix3, Matrix6, Point3, Vector3, Vector6};
 
 /// The 12 triangles of an axis-aligned box from `lo` to `hi`, outward.
@@ -155,21 +156,6 @@ fn binary_and_ascii_stl_and_obj_load_the_same_closed_box_and_a_reversed_one_is_t
     assert!(parse_pose("0,0,nan,1,0,0,0").is_err());
 }
 
-/// Gaussian draws from a fixed LCG (Box-Muller).
-struct Gauss(u64);
-impl Gauss {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn next(&mut self) -> f64 {
-        (-2.0 * self.uniform().ln()).sqrt() * (std::f64::consts::TAU * self.uniform()).cos()
-    }
-}
-
 #[test]
 fn the_entry_points_covariance_matches_a_monte_carlo_of_the_mean_wrench() {
     let mesh = to_mesh(&cuboid([-0.04, -0.03, 0.03], [0.04, 0.03, 0.13]));
@@ -184,12 +170,12 @@ fn the_entry_points_covariance_matches_a_monte_carlo_of_the_mean_wrench() {
     assert!((e.point.unwrap() - point).norm() < 1e-9);
     let mean = contact.mean_wrench.unwrap();
     let predicted = line_point_covariance(&mean, &point, &Vector3::x(), &force.normalize(), 0.0).unwrap();
-    let mut g = Gauss(7);
+    let mut g = SplitMix64::new(7);
     let draws = 4000;
     let mut sum = Vector3::zeros();
     let mut outer = Matrix3::zeros();
     for _ in 0..draws {
-        let d = Vector6::from_fn(|i, _| sd[i] * g.next());
+        let d = Vector6::from_fn(|i, _| sd[i] * g.gaussian());
         let w = Wrench::from_vector(&(mean.wrench.to_vector() + d));
         let line = LineOfAction::from_wrench(&w).unwrap();
         let hit = mesh.line_hits(&line.point, &line.direction)[0];

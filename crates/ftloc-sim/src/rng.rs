@@ -1,5 +1,6 @@
 //! The simulator's own pseudo-random numbers: xoshiro256** seeded through
-//! SplitMix64, Gaussian deviates by Marsaglia's polar method.
+//! the workspace's SplitMix64 (`ftloc-seeded`), Gaussian deviates by
+//! Marsaglia's polar method.
 //!
 //! Written here rather than taken from a crate so that a seed gives the same
 //! bytes forever: no dependency update can change the stream. The only
@@ -19,28 +20,9 @@
 //! * G. Marsaglia, T. A. Bray, "A convenient method for generating normal
 //!   variables", SIAM Review 6(3), 1964 (polar method).
 
-/// SplitMix64: a 64-bit state stepped by the golden-ratio increment; used to
-/// expand a seed into the 256-bit state of [`Rng`].
-#[derive(Debug, Clone)]
-pub struct SplitMix64 {
-    state: u64,
-}
-
-impl SplitMix64 {
-    /// A generator starting from `seed`.
-    pub const fn new(seed: u64) -> Self {
-        Self { state: seed }
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-}
+/// SplitMix64, the workspace's seeded generator (`ftloc-seeded`): here it
+/// expands a seed into the 256-bit state of [`Rng`].
+pub use ftloc_seeded::SplitMix64;
 
 /// xoshiro256**: the simulator's generator.
 #[derive(Debug, Clone)]
@@ -131,14 +113,6 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn splitmix_matches_the_reference_sequence() {
-        // Reference values of SplitMix64 from seed 0 (Vigna's splitmix64.c).
-        let mut sm = SplitMix64::new(0);
-        assert_eq!(sm.next_u64(), 0xE220_A839_7B1D_CDAF);
-        assert_eq!(sm.next_u64(), 0x6E78_9E6A_A1B9_65F4);
-    }
 
     #[test]
     fn xoshiro_matches_the_reference_sequence() {

@@ -397,13 +397,8 @@ mod tests {
     /// deterministic pseudo-noise.
     fn presses(seconds: usize) -> Vec<ftloc_core::Sample> {
         let point = nalgebra::Vector3::new(0.01, -0.02, 0.15);
-        let mut state = 99u64;
-        let mut noise = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
-        };
+        let mut rng = ftloc_seeded::SplitMix64::new(99);
+        let mut noise = move || 0.01 * rng.symmetric();
         (0..seconds * 1000)
             .map(|i| {
                 let t = i as f64 * 1e-3;

@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use ftloc_core::Wrench;
 use ftloc_io::netft::{AfterEnd, Calibration, DeviceConfig, Emulator, EmulatorConfig, Faults};
+use ftloc_seeded::SplitMix64;
 use nalgebra::{Matrix3, Vector3};
 use serde_json::Value;
 
@@ -16,27 +17,6 @@ pub const FORCE_STD_N: f64 = 0.02;
 pub const TORQUE_STD_NM: f64 = 0.001;
 /// √χ²₃(0.999): the 99.9 % error ellipsoid radius in Mahalanobis units.
 pub const NEES_RADIUS_999: f64 = 4.034;
-
-struct Rng(u64);
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn gaussian(&mut self) -> f64 {
-        let (a, b) = (self.uniform(), self.uniform());
-        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
-    }
-    fn g3(&mut self, s: f64) -> Vector3<f64> {
-        Vector3::new(self.gaussian(), self.gaussian(), self.gaussian()) * s
-    }
-}
 
 /// A contact of the synthetic stream.
 #[derive(Clone, Copy, Debug)]
@@ -69,7 +49,7 @@ pub fn wrenches(duration_secs: f64, seed: u64) -> Vec<Wrench> {
 
 /// As [`wrenches`], sampled at `rate_hz`.
 pub fn wrenches_at(duration_secs: f64, rate_hz: f64, seed: u64) -> Vec<Wrench> {
-    let mut rng = Rng(seed);
+    let mut rng = SplitMix64::new(seed);
     let truths = truths();
     let bias = Wrench::new(Vector3::new(0.7, -1.2, 2.5), Vector3::new(0.03, -0.02, 0.01));
     (0..(duration_secs * rate_hz) as usize)
@@ -93,7 +73,10 @@ pub fn wrenches_at(duration_secs: f64, rate_hz: f64, seed: u64) -> Vec<Wrench> {
                     w = w + Wrench::from_point_force(&c.point, &f);
                 }
             }
-            Wrench::new(w.force + rng.g3(FORCE_STD_N), w.torque + rng.g3(TORQUE_STD_NM))
+            Wrench::new(
+                w.force + rng.gaussian3_open(FORCE_STD_N),
+                w.torque + rng.gaussian3_open(TORQUE_STD_NM),
+            )
         })
         .collect()
 }

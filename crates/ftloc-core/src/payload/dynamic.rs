@@ -820,21 +820,6 @@ mod tests {
         assert!(fit.not_identified.iter().any(|(_, r)| r.contains("rotate")));
     }
 
-    /// Seeded normal deviates for the tests (xorshift64*, Box-Muller).
-    struct Normal(u64);
-    impl Normal {
-        fn next(&mut self) -> f64 {
-            let mut u = || {
-                self.0 ^= self.0 >> 12;
-                self.0 ^= self.0 << 25;
-                self.0 ^= self.0 >> 27;
-                (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-            };
-            let (a, b) = (u().max(1e-300), u());
-            (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
-        }
-    }
-
     /// A tool that only translates (0.3-0.8 m/s² of acceleration) under an
     /// accelerometer with 0.05 m/s² of noise: uncorrected, the mass shrinks
     /// by about σ²/var(γ) (≈ 2 % here, many of its sds); with the noise
@@ -850,16 +835,19 @@ mod tests {
             if correct {
                 cal.set_gravito_inertial_noise(Vector3::repeat(sd));
             }
-            let mut rng = Normal(7);
+            let mut rng = ftloc_seeded::SplitMix64::new(7);
             for i in 0..20_000 {
                 let k = kinematics(i, false);
                 let mut w = p.inertial_wrench(&k);
-                w.force += Vector3::new(rng.next(), rng.next(), rng.next()) * 0.05;
-                w.torque += Vector3::new(rng.next(), rng.next(), rng.next()) * 0.002;
+                w.force += Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 0.05;
+                w.torque += Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 0.002;
                 let mut measured = k;
-                measured.gravito_inertial_in_sensor += Vector3::new(rng.next(), rng.next(), rng.next()) * sd;
-                measured.angular_velocity_in_sensor = Vector3::new(rng.next(), rng.next(), rng.next()) * 0.002;
-                measured.angular_acceleration_in_sensor = Vector3::new(rng.next(), rng.next(), rng.next()) * 0.05;
+                measured.gravito_inertial_in_sensor +=
+                    Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * sd;
+                measured.angular_velocity_in_sensor =
+                    Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 0.002;
+                measured.angular_acceleration_in_sensor =
+                    Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 0.05;
                 cal.push(&w, &measured);
             }
             cal.finish().unwrap()

@@ -801,13 +801,8 @@ mod tests {
     /// point) in deterministic pseudo-noise, and a spike.
     fn press_log() -> Vec<Sample> {
         let point = nalgebra::Vector3::new(0.01, -0.02, 0.15);
-        let mut state = 12345u64;
-        let mut noise = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
-        };
+        let mut rng = ftloc_seeded::SplitMix64::new(12345);
+        let mut noise = move || 0.01 * rng.symmetric();
         (0..3000)
             .map(|i| {
                 let t = i as f64 * 1e-3;

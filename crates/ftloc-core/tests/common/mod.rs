@@ -1,54 +1,36 @@
-//! Seeded test support: a tiny deterministic generator, Gaussian noise and
+//! Seeded test support: the seeded generator, Gaussian noise and
 //! contact scenes. (The core does not depend on the simulator crate.)
 #![allow(dead_code)]
 
+use std::ops::{Deref, DerefMut};
+
 use ftloc_core::{NoiseModel, Wrench};
+use ftloc_seeded::SplitMix64;
 use nalgebra::{Cholesky, Matrix6, Vector3, Vector6};
 
-/// SplitMix64 (Steele, Lea, Flood 2014): deterministic, good enough for tests.
-pub struct Rng(u64);
+/// The seeded generator of these tests: the workspace's
+/// [`SplitMix64`] (all its draws, through `Deref`) from the state
+/// `seed ^ 0xD1B5_4A32_D192_ED03` (so the tests' data did not change when the
+/// generator moved to `ftloc-seeded`), plus the scene draws of these tests.
+pub struct Rng(SplitMix64);
+
+impl Deref for Rng {
+    type Target = SplitMix64;
+    fn deref(&self) -> &SplitMix64 {
+        &self.0
+    }
+}
+
+impl DerefMut for Rng {
+    fn deref_mut(&mut self) -> &mut SplitMix64 {
+        &mut self.0
+    }
+}
 
 impl Rng {
     /// A generator from a seed.
     pub fn new(seed: u64) -> Self {
-        Self(seed ^ 0xD1B5_4A32_D192_ED03)
-    }
-
-    /// 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// Uniform in [lo, hi).
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.uniform()
-    }
-
-    /// Standard normal (Box–Muller).
-    pub fn gaussian(&mut self) -> f64 {
-        let u1 = 1.0 - self.uniform(); // (0, 1]
-        let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
-
-    /// A uniformly distributed unit vector.
-    pub fn unit_vector(&mut self) -> Vector3<f64> {
-        loop {
-            let v = Vector3::new(self.gaussian(), self.gaussian(), self.gaussian());
-            let n = v.norm();
-            if n > 1e-6 {
-                return v / n;
-            }
-        }
+        Self(SplitMix64::new(seed ^ 0xD1B5_4A32_D192_ED03))
     }
 
     /// A point uniformly in the cube [-half, half]³.

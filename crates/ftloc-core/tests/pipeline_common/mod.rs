@@ -4,36 +4,34 @@
 //! the simulator crate.)
 #![allow(dead_code)]
 
+use std::ops::{Deref, DerefMut};
+
 use ftloc_core::{NoiseModel, Payload, Sample, Wrench};
+use ftloc_seeded::SplitMix64;
 use nalgebra::{UnitQuaternion, Vector3};
 
-/// SplitMix64 (Steele, Lea, Flood 2014).
-pub struct Rng(u64);
+/// The seeded generator of these logs: the workspace's [`SplitMix64`] (all
+/// its draws, through `Deref`) from the state `seed ^ 0x6A09_E667_F3BC_C908`
+/// (so the logs did not change when the generator moved to `ftloc-seeded`).
+pub struct Rng(SplitMix64);
 
 impl Rng {
     /// A generator from a seed.
     pub fn new(seed: u64) -> Self {
-        Self(seed ^ 0x6A09_E667_F3BC_C908)
+        Self(SplitMix64::new(seed ^ 0x6A09_E667_F3BC_C908))
     }
+}
 
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+impl Deref for Rng {
+    type Target = SplitMix64;
+    fn deref(&self) -> &SplitMix64 {
+        &self.0
     }
+}
 
-    /// Uniform in [0, 1).
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// Standard normal (Box–Muller).
-    pub fn gaussian(&mut self) -> f64 {
-        let u1 = 1.0 - self.uniform();
-        let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+impl DerefMut for Rng {
+    fn deref_mut(&mut self) -> &mut SplitMix64 {
+        &mut self.0
     }
 }
 

@@ -3,33 +3,8 @@
 #![allow(dead_code)]
 
 use ftloc_core::{NoiseModel, Sample, Wrench};
+use ftloc_seeded::SplitMix64;
 use nalgebra::Vector3;
-
-/// SplitMix64 with Box–Muller Gaussians.
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    pub fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
-    }
-    pub fn gaussian(&mut self) -> f64 {
-        let (u1, u2) = (self.uniform(), self.uniform());
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
-    pub fn gaussian3(&mut self, std: f64) -> Vector3<f64> {
-        Vector3::new(self.gaussian(), self.gaussian(), self.gaussian()) * std
-    }
-}
 
 pub const FORCE_STD_N: f64 = 0.02;
 pub const TORQUE_STD_NM: f64 = 0.001;
@@ -102,7 +77,7 @@ pub fn bias() -> Wrench {
 
 /// Samples at `rate_hz` for `duration_secs`, with the given contacts, the bias and noise.
 pub fn stream(contacts: &[ContactSpec], duration_secs: f64, rate_hz: f64, seed: u64) -> Vec<Sample> {
-    let mut rng = Rng::new(seed);
+    let mut rng = SplitMix64::new(seed);
     let n = (duration_secs * rate_hz) as usize;
     (0..n)
         .map(|i| {
@@ -112,8 +87,8 @@ pub fn stream(contacts: &[ContactSpec], duration_secs: f64, rate_hz: f64, seed: 
                 w = w + c.wrench_at(t);
             }
             let noisy = Wrench::new(
-                w.force + rng.gaussian3(FORCE_STD_N),
-                w.torque + rng.gaussian3(TORQUE_STD_NM),
+                w.force + rng.gaussian3_open(FORCE_STD_N),
+                w.torque + rng.gaussian3_open(TORQUE_STD_NM),
             );
             Sample::new(t, noisy)
         })

@@ -50,6 +50,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use ftloc_core::Wrench;
+use ftloc_seeded::SplitMix64;
 
 use super::calibration::DeviceConfig;
 use super::error::NetFtError;
@@ -302,30 +303,6 @@ impl Drop for Emulator {
     }
 }
 
-/// SplitMix64: a tiny, well-known seeded generator (Steele, Lea, Flood,
-/// "Fast splittable pseudorandom number generators", OOPSLA 2014).
-#[derive(Debug, Clone)]
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)`.
-    fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    fn chance(&mut self, p: f64) -> bool {
-        p > 0.0 && self.next_f64() < p
-    }
-}
-
 struct Stream {
     client: SocketAddr,
     /// Records per datagram.
@@ -410,7 +387,7 @@ struct RdtServer {
 
 impl RdtServer {
     fn new(socket: UdpSocket, config: EmulatorConfig, stats: Arc<Mutex<EmulatorStats>>) -> Self {
-        let rng = SplitMix64(config.seed);
+        let rng = SplitMix64::new(config.seed);
         let clock = SensorClock::new(config.rate_hz, config.first_ft_sequence);
         Self {
             socket,

@@ -16,6 +16,7 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 use ftloc_core::{Sample, Wrench};
+use ftloc_seeded::SplitMix64;
 use nalgebra::{UnitQuaternion, Vector3};
 
 /// The repository root.
@@ -150,28 +151,6 @@ pub fn db3_in(folder: &Path) -> PathBuf {
     folder.join(format!("{name}.db3"))
 }
 
-/// A small deterministic generator (SplitMix64) for test data.
-pub struct SplitMix(u64);
-
-impl SplitMix {
-    /// Seeded.
-    pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-    /// Next 64 bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [-1, 1).
-    pub fn symmetric(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
-
 /// A wrench log at `rate_hz` for `n` samples: quiet, then a press at the
 /// point `contact` whose force direction sweeps a cone, then quiet; small
 /// deterministic noise; orientation rotating about a fixed axis at a
@@ -180,7 +159,7 @@ pub fn press_log(n: usize, rate_hz: f64, seed: u64) -> Vec<Sample> {
     let contact = Vector3::new(0.012, -0.004, 0.15);
     let axis = Vector3::new(0.3, -0.5, 0.8).normalize();
     let axis = nalgebra::Unit::new_normalize(axis);
-    let mut rng = SplitMix::new(seed);
+    let mut rng = SplitMix64::new(seed);
     (0..n)
         .map(|k| {
             let t = k as f64 / rate_hz;
