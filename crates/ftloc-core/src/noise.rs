@@ -145,6 +145,7 @@ pub fn residual_map(point: &Vector3<f64>) -> Matrix3x6<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::refused;
     use approx::assert_relative_eq;
 
     #[test]
@@ -158,8 +159,14 @@ mod tests {
 
     #[test]
     fn bad_settings_are_rejected() {
-        assert!(NoiseModel::isotropic(0.0, 1.0).is_err());
-        assert!(NoiseModel::isotropic(f64::NAN, 1.0).is_err());
-        assert!(NoiseModel::from_covariance(-Matrix6::identity()).is_err());
+        assert_eq!(refused(NoiseModel::isotropic(0.0, 1.0)), "force_std_n");
+        assert_eq!(refused(NoiseModel::isotropic(f64::NAN, 1.0)), "force_std_n");
+        assert_eq!(refused(NoiseModel::isotropic(1.0, -1.0)), "torque_std_nm");
+        assert!(matches!(
+            NoiseModel::from_covariance(-Matrix6::identity()),
+            Err(CoreError::NotPositiveDefinite {
+                what: "noise covariance"
+            })
+        ));
     }
 }

@@ -466,7 +466,7 @@ pub fn pair_covariance(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_support::{NoiseSampler, Rng, exact_wrenches};
+    use crate::test_support::{NoiseSampler, Rng, exact_wrenches, refused};
     use approx::assert_relative_eq;
 
     #[test]
@@ -532,7 +532,10 @@ mod tests {
         assert!(estimate.diagnostics.observable);
         assert_relative_eq!(estimate.point.unwrap(), p, epsilon = 1e-12);
         assert!(estimate.covariance.unwrap().trace() > 0.0);
-        assert!(PaperConfig::new(config.noise).with_pair_stride(0).is_err());
+        assert_eq!(
+            refused(PaperConfig::new(config.noise).with_pair_stride(0)),
+            "pair_stride"
+        );
     }
 
     #[test]

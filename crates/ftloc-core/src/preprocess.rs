@@ -292,6 +292,7 @@ impl LowPass {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::refused;
     use approx::assert_relative_eq;
     use nalgebra::Vector3;
 
@@ -328,9 +329,16 @@ mod tests {
 
     #[test]
     fn bad_settings_are_rejected() {
-        assert!(LowPass::first_order(600.0, 1000.0).is_err());
-        assert!(LowPass::second_order(0.0, 1000.0).is_err());
-        assert!(LowPass::second_order(10.0, f64::NAN).is_err());
+        assert_eq!(
+            refused(LowPass::first_order(600.0, 1000.0)),
+            "cutoff_hz",
+            "above Nyquist"
+        );
+        assert_eq!(refused(LowPass::second_order(500.0, 1000.0)), "cutoff_hz", "at Nyquist");
+        assert_eq!(refused(LowPass::second_order(0.0, 1000.0)), "cutoff_hz");
+        assert_eq!(refused(LowPass::second_order(10.0, f64::NAN)), "rate_hz");
+        assert_eq!(refused(LowPass::second_order(10.0, -1000.0)), "rate_hz");
+        assert!(LowPass::second_order(499.0, 1000.0).is_ok());
     }
 
     #[test]

@@ -8,6 +8,7 @@ use std::ops::{Deref, DerefMut};
 use ftloc_seeded::SplitMix64;
 use nalgebra::{Cholesky, Matrix6, Vector3, Vector6};
 
+use crate::error::{CoreError, Result};
 use crate::noise::NoiseModel;
 use crate::wrench::Wrench;
 
@@ -33,6 +34,17 @@ impl Deref for Rng {
 impl DerefMut for Rng {
     fn deref_mut(&mut self) -> &mut SplitMix64 {
         &mut self.0
+    }
+}
+
+/// The name of the setting that `result` refuses: panics unless it is a
+/// [`CoreError::InvalidConfig`] (an accepted setting, or another error, is a
+/// failed test).
+pub(crate) fn refused<T>(result: Result<T>) -> &'static str {
+    match result {
+        Err(CoreError::InvalidConfig { name, .. }) => name,
+        Err(e) => panic!("refused, but not as a setting: {e}"),
+        Ok(_) => panic!("accepted"),
     }
 }
 

@@ -3,9 +3,9 @@
 
 mod common;
 
-use common::{NoiseSampler, Rng, cone_forces, exact_wrenches};
+use common::{NoiseSampler, Rng, cone_forces, exact_wrenches, refused};
 use ftloc_core::robust::{self, RobustConfig, RobustLoss};
-use ftloc_core::{NoiseModel, Wrench, lsq};
+use ftloc_core::{CoreError, NoiseModel, Wrench, lsq};
 use nalgebra::Vector3;
 
 struct Contaminated {
@@ -154,13 +154,20 @@ fn the_pitch_check_rejects_torsion_spikes() {
 fn too_few_samples_and_bad_settings_are_errors() {
     let noise = NoiseModel::isotropic(0.02, 0.001).unwrap();
     let w = Wrench::from_point_force(&Vector3::zeros(), &Vector3::z());
-    assert!(robust::estimate(&[w], &RobustConfig::new(noise)).is_err());
-    assert!(robust::estimate(&[], &RobustConfig::new(noise)).is_err());
+    for n in 0..2 {
+        assert!(
+            matches!(
+                robust::estimate(&vec![w; n], &RobustConfig::new(noise)),
+                Err(CoreError::TooFewSamples { needed: 2, got }) if got == n
+            ),
+            "{n} samples"
+        );
+    }
     let bad = RobustConfig {
         min_pair_angle_deg: -1.0,
         ..RobustConfig::new(noise)
     };
-    assert!(robust::estimate(&[w, w], &bad).is_err());
+    assert_eq!(refused(robust::estimate(&[w, w], &bad)), "min_pair_angle_deg");
 }
 
 // ---------------------------------------------------------------------------

@@ -1,8 +1,10 @@
 //! The streaming estimator against the batch path and the truth.
 
+mod common;
 mod streaming_support;
 
 use approx::assert_relative_eq;
+use common::refused;
 use ftloc_core::lsq;
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator};
 use ftloc_core::{ContactResult, Sample, Wrench};
@@ -238,13 +240,18 @@ fn bad_and_non_finite_samples_are_ignored() {
 #[test]
 fn settings_are_validated() {
     let c = StreamingConfig::new(noise());
-    assert!(c.with_forgetting_factor(0.0).is_err());
-    assert!(c.with_forgetting_factor(1.01).is_err());
-    assert!(c.with_forgetting_factor(f64::NAN).is_err());
-    assert!(c.with_solve_every(0).is_err());
+    for factor in [0.0, 1.01, f64::NAN] {
+        assert_eq!(
+            refused(c.with_forgetting_factor(factor)),
+            "forgetting_factor",
+            "{factor}"
+        );
+    }
+    assert!(c.with_forgetting_factor(1.0).is_ok());
+    assert_eq!(refused(c.with_solve_every(0)), "solve_every");
     let mut bad = c;
     bad.events.end_sigma = -1.0;
-    assert!(StreamingEstimator::new(bad).is_err());
+    assert_eq!(refused(StreamingEstimator::new(bad)), "end_sigma");
 }
 
 #[test]

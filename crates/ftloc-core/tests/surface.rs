@@ -1,7 +1,10 @@
 //! The known-geometry baselines against hand-worked cases, including tangent
 //! and missing intersections.
 
+mod common;
+
 use approx::assert_relative_eq;
+use common::refused;
 use ftloc_core::surface::{Cylinder, Plane, Probe, Sphere, Surface, estimate_on_surface};
 use ftloc_core::{CoreError, Wrench};
 use nalgebra::Vector3;
@@ -173,17 +176,35 @@ fn probe_contact_on_the_tip_plane() {
 
 #[test]
 fn invalid_shapes_and_inputs_are_errors() {
-    assert!(Sphere::new(Vector3::zeros(), 0.0).is_err());
-    assert!(Sphere::new(Vector3::zeros(), f64::NAN).is_err());
-    assert!(Plane::new(Vector3::zeros(), Vector3::zeros()).is_err());
-    assert!(Cylinder::new(Vector3::zeros(), Vector3::z(), -1.0, 0.1).is_err());
-    assert!(Probe::new(Vector3::new(f64::INFINITY, 0.0, 0.0), 0.1).is_err());
+    assert_eq!(refused(Sphere::new(Vector3::zeros(), 0.0)), "sphere radius_m");
+    assert_eq!(refused(Sphere::new(Vector3::zeros(), f64::NAN)), "sphere radius_m");
+    assert_eq!(refused(Plane::new(Vector3::zeros(), Vector3::zeros())), "plane normal");
+    assert_eq!(
+        refused(Cylinder::new(Vector3::zeros(), Vector3::z(), -1.0, 0.1)),
+        "cylinder length_m"
+    );
+    assert_eq!(
+        refused(Cylinder::new(Vector3::zeros(), Vector3::z(), 1.0, 0.0)),
+        "cylinder radius_m"
+    );
+    assert_eq!(
+        refused(Cylinder::new(Vector3::zeros(), Vector3::zeros(), 1.0, 0.1)),
+        "cylinder axis"
+    );
+    assert_eq!(refused(Probe::new(Vector3::z(), -0.1)), "probe length_m");
+    assert!(matches!(
+        Probe::new(Vector3::new(f64::INFINITY, 0.0, 0.0), 0.1),
+        Err(CoreError::NonFinite { what: "probe axis" })
+    ));
     // A shape built with public fields and bad values is caught when used.
     let bad = Sphere {
         center: Vector3::zeros(),
         radius_m: -1.0,
     };
-    assert!(bad.intersect(&at([0.0, 0.0, 0.0], [1.0, 0.0, 0.0])).is_err());
+    assert_eq!(
+        refused(bad.intersect(&at([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]))),
+        "sphere radius_m"
+    );
     let sphere = Sphere::new(Vector3::zeros(), 0.1).unwrap();
     let nan = Wrench::new(Vector3::new(f64::NAN, 0.0, 0.0), Vector3::zeros());
     assert!(matches!(sphere.intersect(&nan), Err(CoreError::NonFinite { .. })));

@@ -376,7 +376,10 @@ mod tests {
         for name in SENSOR_PRESETS {
             SensorModel::preset(name).unwrap().validate().unwrap();
         }
-        assert!(SensorModel::preset("nano18").is_err());
+        assert!(matches!(
+            SensorModel::preset("nano18"),
+            Err(SimError::UnknownSensor { name, .. }) if name == "nano18"
+        ));
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! The experiment is deterministic whatever the thread count, and its
 //! tables carry the source's published numbers beside ours.
 
+use ftloc_sim::SimError;
 use ftloc_sim::experiment::{ComparedMethod, ExperimentConfig, published, run};
 
 #[test]
@@ -30,10 +31,21 @@ fn the_results_do_not_depend_on_the_thread_count() {
 
 #[test]
 fn a_bad_configuration_is_rejected() {
+    let refused = |c: &ExperimentConfig| match run(c) {
+        Err(SimError::InvalidSetting { field, .. }) => field,
+        Err(e) => panic!("refused, but not as a setting: {e}"),
+        Ok(_) => panic!("accepted"),
+    };
     let mut c = ExperimentConfig::smoke(1);
     c.table2_points = 7;
-    assert!(run(&c).is_err());
+    assert_eq!(refused(&c), "table2_points");
     let mut c = ExperimentConfig::smoke(1);
     c.threads = 0;
-    assert!(run(&c).is_err());
+    assert_eq!(refused(&c), "threads");
+    let mut c = ExperimentConfig::smoke(1);
+    c.table1_points = 0;
+    assert_eq!(refused(&c), "table1_points");
+    let mut c = ExperimentConfig::smoke(1);
+    c.rates_hz.clear();
+    assert_eq!(refused(&c), "rates_hz");
 }

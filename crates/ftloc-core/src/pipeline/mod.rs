@@ -756,6 +756,7 @@ pub fn locate_all_with_warnings(
 mod tests {
     use super::*;
     use crate::error::CoreError;
+    use crate::test_support::refused;
 
     #[test]
     fn method_names_round_trip() {
@@ -773,12 +774,12 @@ mod tests {
             noise_window_secs: 0.0,
             ..LocateConfig::default()
         };
-        assert!(ContactLocator::new(c).is_err());
+        assert_eq!(refused(ContactLocator::new(c)), "noise_window_secs");
         let c = LocateConfig {
             lowpass_hz: Some(f64::NAN),
             ..LocateConfig::default()
         };
-        assert!(c.validate().is_err());
+        assert_eq!(refused(c.validate()), "lowpass_hz");
     }
 
     #[test]

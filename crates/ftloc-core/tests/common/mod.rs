@@ -4,7 +4,7 @@
 
 use std::ops::{Deref, DerefMut};
 
-use ftloc_core::{NoiseModel, Wrench};
+use ftloc_core::{CoreError, NoiseModel, Wrench};
 use ftloc_seeded::SplitMix64;
 use nalgebra::{Cholesky, Matrix6, Vector3, Vector6};
 
@@ -40,6 +40,17 @@ impl Rng {
             self.range(-half_m, half_m),
             self.range(-half_m, half_m),
         )
+    }
+}
+
+/// The name of the setting that `result` refuses: panics unless it is a
+/// [`CoreError::InvalidConfig`] (an accepted setting, or another error, is a
+/// failed test).
+pub fn refused<T>(result: Result<T, CoreError>) -> &'static str {
+    match result {
+        Err(CoreError::InvalidConfig { name, .. }) => name,
+        Err(e) => panic!("refused, but not as a setting: {e}"),
+        Ok(_) => panic!("accepted"),
     }
 }
 

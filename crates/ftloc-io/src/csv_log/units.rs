@@ -287,18 +287,18 @@ mod tests {
         assert_eq!("nm".parse::<TorqueUnit>(), Ok(TorqueUnit::NewtonMetre));
         assert_eq!("mN".parse::<ForceUnit>(), Ok(ForceUnit::Millinewton));
         assert_eq!("N".parse::<ForceUnit>(), Ok(ForceUnit::Newton));
-        assert!("kN".parse::<ForceUnit>().is_err());
-        assert!("lbf*in".parse::<TorqueUnit>().is_err());
+        assert_eq!("kN".parse::<ForceUnit>().unwrap_err().quantity, "force");
+        assert_eq!("lbf*in".parse::<TorqueUnit>().unwrap_err().quantity, "torque");
         assert_eq!("MS".parse::<TimeUnit>(), Ok(TimeUnit::Millisecond));
         assert_eq!("µs".parse::<TimeUnit>(), Ok(TimeUnit::Microsecond));
         assert_eq!("ns".parse::<TimeUnit>(), Ok(TimeUnit::Nanosecond));
-        assert!("min".parse::<TimeUnit>().is_err());
+        assert_eq!("min".parse::<TimeUnit>().unwrap_err().quantity, "time");
         assert_eq!("G".parse::<AccelUnit>(), Ok(AccelUnit::StandardGravity));
         assert_eq!("m/s^2".parse::<AccelUnit>(), Ok(AccelUnit::MetrePerSecondSquared));
-        assert!("ft/s2".parse::<AccelUnit>().is_err());
+        assert_eq!("ft/s2".parse::<AccelUnit>().unwrap_err().quantity, "acceleration");
         assert_eq!("DEG/S".parse::<GyroUnit>(), Ok(GyroUnit::DegreePerSecond));
         assert_eq!("rad/s".parse::<GyroUnit>(), Ok(GyroUnit::RadianPerSecond));
-        assert!("rpm".parse::<GyroUnit>().is_err());
+        assert_eq!("rpm".parse::<GyroUnit>().unwrap_err().quantity, "angular velocity");
         for u in [AccelUnit::MetrePerSecondSquared, AccelUnit::StandardGravity] {
             assert_eq!(u.to_string().parse::<AccelUnit>(), Ok(u));
         }

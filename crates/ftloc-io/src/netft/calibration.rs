@@ -393,8 +393,14 @@ mod tests {
         assert_relative_eq!(w.torque.z, 0.112_984_829_027_616_7, epsilon = 1e-15);
         let back = DeviceConfig::parse_xml(&c.to_xml()).unwrap();
         assert_eq!(back.calibration, c.calibration);
-        assert!(DeviceConfig::parse_xml("<netft><cfgcpt>1</cfgcpt></netft>").is_err());
-        assert!(DeviceConfig::parse_xml("<netft><cfgcpf>x</cfgcpf><cfgcpt>1</cfgcpt></netft>").is_err());
+        // A missing or non-numeric counts-per-force: the message names the element.
+        for bad in [
+            "<netft><cfgcpt>1</cfgcpt></netft>",
+            "<netft><cfgcpf>x</cfgcpf><cfgcpt>1</cfgcpt></netft>",
+        ] {
+            let e = DeviceConfig::parse_xml(bad).unwrap_err().to_string();
+            assert!(e.contains("cfgcpf"), "{bad}: {e}");
+        }
         // Not XML at all, or cut short: said so.
         for bad in ["", "<html><body>404</body>", "cfgcpf=1"] {
             let e = DeviceConfig::parse_xml(bad).unwrap_err().to_string();

@@ -144,29 +144,80 @@ impl ExperimentConfig {
     /// Checks the settings.
     ///
     /// # Errors
-    /// [`crate::SimError::InvalidSetting`] for sizes out of range.
+    /// [`crate::SimError::InvalidSetting`] naming the first size out of range.
     pub fn validate(&self) -> Result<()> {
         self.sensor.validate()?;
-        let ok = (1..=10).contains(&self.table1_points)
-            && (1..=6).contains(&self.table2_points)
-            && self.table2_trials >= 2
-            && (1..=5).contains(&self.table3_sets)
-            && self.table3_trials >= 2
-            && self.sweep_trials >= 1
-            && self.sensor_trials >= 1
-            && self.threads >= 1
-            && !self.cones_deg.is_empty()
-            && !self.rates_hz.is_empty()
-            && !self.noise_scales.is_empty();
-        if ok {
-            Ok(())
-        } else {
-            Err(crate::SimError::InvalidSetting {
-                field: "experiment",
-                value: format!("{self:?}"),
-                reason: "table sizes within the source's (1-10 points, 1-6 repeat points, 1-5 sets), >= 2 presses per point, >= 1 thread",
-            })
+        let count = |n: usize| n.to_string();
+        let list = |v: &[f64]| format!("{v:?}");
+        let checks = [
+            (
+                "table1_points",
+                count(self.table1_points),
+                (1..=10).contains(&self.table1_points),
+                "1 to 10 points (the source's table 1)",
+            ),
+            (
+                "table2_points",
+                count(self.table2_points),
+                (1..=6).contains(&self.table2_points),
+                "1 to 6 repeat points (the source's table 2)",
+            ),
+            (
+                "table2_trials",
+                count(self.table2_trials),
+                self.table2_trials >= 2,
+                "at least 2 presses per point",
+            ),
+            (
+                "table3_sets",
+                count(self.table3_sets),
+                (1..=5).contains(&self.table3_sets),
+                "1 to 5 sets (the source's table 3)",
+            ),
+            (
+                "table3_trials",
+                count(self.table3_trials),
+                self.table3_trials >= 2,
+                "at least 2 presses per set",
+            ),
+            (
+                "sweep_trials",
+                count(self.sweep_trials),
+                self.sweep_trials >= 1,
+                "at least 1 trial",
+            ),
+            (
+                "sensor_trials",
+                count(self.sensor_trials),
+                self.sensor_trials >= 1,
+                "at least 1 trial",
+            ),
+            ("threads", count(self.threads), self.threads >= 1, "at least 1 thread"),
+            (
+                "cones_deg",
+                list(&self.cones_deg),
+                !self.cones_deg.is_empty(),
+                "at least one cone",
+            ),
+            (
+                "rates_hz",
+                list(&self.rates_hz),
+                !self.rates_hz.is_empty(),
+                "at least one rate",
+            ),
+            (
+                "noise_scales",
+                list(&self.noise_scales),
+                !self.noise_scales.is_empty(),
+                "at least one noise scale",
+            ),
+        ];
+        for (field, value, ok, reason) in checks {
+            if !ok {
+                return Err(crate::SimError::InvalidSetting { field, value, reason });
+            }
         }
+        Ok(())
     }
 
     fn probe(&self) -> Tool {
