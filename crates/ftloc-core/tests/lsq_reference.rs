@@ -6,8 +6,9 @@
 //! Both compute the same quantities in a different order, so they agree to
 //! rounding amplified by the conditioning: on well-conditioned data
 //! (condition number of `H` ≲ 10⁴) that is far below the 1e-10 relative
-//! tolerance used; near-degenerate data (nearly parallel forces) must give the
-//! same observability decision and the same line.
+//! tolerance used. The not-observable branch (parallel and nearly parallel
+//! forces) is checked from first principles, not against the reference:
+//! `parallel_forces_fix_the_line_through_the_contact_and_not_the_point`.
 
 mod common;
 
@@ -367,57 +368,101 @@ fn matches_the_reference_on_well_conditioned_data() {
     assert!(observable >= 3 * 4 * 40 * 9 / 10, "{observable}");
 }
 
+/// Distance (m) of `p` from a line.
+fn distance_from_line(p: &Vector3<f64>, line: &LineOfAction) -> f64 {
+    let r = p - line.point;
+    (r - line.direction * r.dot(&line.direction)).norm()
+}
+
+/// The not-observable branch from first principles, not against a copy of
+/// the code: noise-free point forces at a known contact `p`, in pairs of
+/// equal magnitude along two directions at an angle `α` about a direction
+/// `d` (their bisector). Every line of action passes through `p`.
+///
+/// The geometric matrix `Σ |f|² (I - f̂ f̂ᵀ)` of such pairs has the
+/// eigenvalues `1 - cos α` along `d`, `1 + cos α` across it in the forces'
+/// plane and 2 normal to that plane (times `Σ |f|²`): the spread
+/// `2 asin √(λmin/λmax)` is `α` itself. Below `min_spread_deg` every point of
+/// the line through `p` along `d` explains the data (exactly so at `α = 0`,
+/// to within `sin²(α/2)` of the torque scale below it), so only that line may
+/// be reported: no point, no covariance, `observable` false. Above the
+/// threshold the point is `p`. With the spread above the threshold but a
+/// `max_std_m` below any sd the data can give, the result is again the line
+/// through `p` along the weakest direction, `d`.
 #[test]
-fn matches_the_reference_on_nearly_parallel_forces() {
-    // Cones from 0 (exactly parallel noise-free directions, noise only) to a
-    // few degrees, around the 1° spread threshold; strong forces keep the
-    // noise from hiding the geometry.
+fn parallel_forces_fix_the_line_through_the_contact_and_not_the_point() {
+    // Noise far below the forces (1e-9 N against 2-15 N): the bias
+    // correction moves the spread by about 1e-19 relative. The estimator
+    // weighs residuals by `Σr(p)⁻¹ = (σm² I + σf² [p]×[p]×ᵀ)⁻¹`; with
+    // `σf |p| ≤ 1.5e-3 σm` that weight is isotropic to about 2e-6, so the
+    // weakest direction of the information is `d` to within about 1e-6 rad.
+    let noise = NoiseModel::isotropic(1e-9, 1e-7).unwrap();
+    let config = LsqConfig::new(noise);
+    let threshold_deg = config.observability.min_spread_deg;
     let mut rng = Rng::new(7);
-    let mut seen = [0usize; 2];
-    for (k, noise) in noise_models().into_iter().enumerate() {
-        let config = LsqConfig::new(noise);
-        for trial in 0..60 {
-            let cone_deg = [0.0, 0.01, 0.1, 0.3, 0.5, 2.0][trial % 6];
-            let n = 20 + (rng.next_u64() % 100) as usize;
-            let m = moments(&mut rng, &noise, n, cone_deg, false);
-            let fast = lsq::solve(&m, &config).unwrap();
-            let slow = reference_solve(&m, &config);
-            let case = format!("noise {k} trial {trial} (n {n}, cone {cone_deg} deg)");
-            // Skip the measure-zero band where rounding could flip the
-            // threshold decision itself.
-            let spread = slow.diagnostics.spread_deg;
-            if (spread - config.observability.min_spread_deg).abs() < 1e-6 {
-                continue;
+    let mut outcomes = [0usize; 2];
+    for trial in 0..20 {
+        let p = rng.point_in_cube(0.15);
+        let d = rng.unit_vector();
+        let helper = if d.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+        let across = d.cross(&helper).normalize();
+        let magnitudes: Vec<f64> = (0..10 + trial).map(|_| rng.range(2.0, 15.0)).collect();
+        for alpha_deg in [0.0, 0.2, 0.9, 1.1, 3.0, 20.0] {
+            let half = (alpha_deg / 2.0f64).to_radians();
+            let mut m = WrenchMoments::new();
+            for &magnitude in &magnitudes {
+                for side in [1.0, -1.0] {
+                    let f = (d * half.cos() + across * (side * half.sin())) * magnitude;
+                    m.push(&Wrench::from_point_force(&p, &f));
+                }
             }
-            seen[usize::from(slow.diagnostics.observable)] += 1;
-            assert_eq!(
-                fast.diagnostics.observable, slow.diagnostics.observable,
-                "{case}: observable (spread {spread})"
-            );
-            assert_eq!(fast.point.is_some(), slow.point.is_some(), "{case}");
-            close_vec(&fast.line.direction, &slow.line.direction, "line direction", &case);
-            let scale = slow.line.point.norm().max(1e-3);
+            let case = format!("trial {trial}, alpha {alpha_deg} deg, p {p:?}, d {d:?}");
+            let e = lsq::solve(&m, &config).unwrap();
+            let spread = e.diagnostics.spread_deg;
+            // Rounding of the eigenvalues (a few ulps of the largest) is all
+            // that separates the spread from `α`: at `α = 0` it leaves
+            // `2 asin √(16 ε)` ≈ 7e-6°, above that a relative 1e-6 is ample.
+            let floor_deg = (2.0 * (16.0 * f64::EPSILON).sqrt()).to_degrees();
             assert!(
-                (fast.line.point - slow.line.point).norm() <= REL * scale,
-                "{case}: line point {} vs {}",
-                fast.line.point,
-                slow.line.point
+                (spread - alpha_deg).abs() <= floor_deg + 1e-6 * alpha_deg,
+                "{case}: spread {spread}"
             );
-            // Either method's eigenvalues are off by a few ulps of the largest,
-            // so the spread ratio λmin/λmax carries a relative rounding error of
-            // about ε λmax/λmin, and the spread (its square root) half that.
-            let lambda_ratio = (spread.to_radians() / 2.0).sin().powi(2).max(f64::EPSILON);
-            let rel = REL + 16.0 * f64::EPSILON / lambda_ratio;
-            assert!(
-                (fast.diagnostics.spread_deg - spread).abs() <= rel * spread.max(1e-300),
-                "{case}: spread_deg {} vs reference {spread}",
-                fast.diagnostics.spread_deg
-            );
-            if let (Some(p), Some(q)) = (fast.point, slow.point) {
-                close_vec(&p, &q, "point", &case);
+            let observable = alpha_deg >= threshold_deg;
+            outcomes[usize::from(observable)] += 1;
+            assert_eq!(e.diagnostics.observable, observable, "{case}");
+            if observable {
+                let q = e.point.unwrap_or_else(|| panic!("{case}: no point"));
+                assert!((q - p).norm() < 1e-7, "{case}: point {q:?}");
+                assert!(e.covariance.is_some(), "{case}");
+            } else {
+                assert!(e.point.is_none() && e.covariance.is_none(), "{case}: {e:?}");
+                // The line: along the mean force, through the contact.
+                assert!(
+                    e.line.direction.dot(&d) > 1.0 - 1e-9,
+                    "{case}: direction {:?}",
+                    e.line.direction
+                );
+                assert!(distance_from_line(&p, &e.line) < 1e-9, "{case}: {:?}", e.line);
+            }
+            if alpha_deg == 20.0 {
+                // Spread enough, but an sd limit no data can meet.
+                let mut strict = config;
+                strict.observability.max_std_m = 1e-30;
+                let e = lsq::solve(&m, &strict).unwrap();
+                assert!(
+                    !e.diagnostics.observable && e.point.is_none() && e.covariance.is_none(),
+                    "{case}: {e:?}"
+                );
+                assert!(e.diagnostics.weakest_std_m > 1e-30, "{case}");
+                assert!(e.diagnostics.weakest_direction.dot(&d).abs() > 1.0 - 1e-9, "{case}");
+                assert!(
+                    e.line.direction.dot(&d) > 1.0 - 1e-9,
+                    "{case}: direction {:?}",
+                    e.line.direction
+                );
+                assert!(distance_from_line(&p, &e.line) < 1e-9, "{case}: {:?}", e.line);
             }
         }
     }
-    // Both outcomes occur, so the flag comparison is not vacuous.
-    assert!(seen[0] > 10 && seen[1] > 10, "{seen:?}");
+    assert_eq!(outcomes, [60, 60]);
 }
