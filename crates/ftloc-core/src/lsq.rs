@@ -161,7 +161,7 @@ pub fn solve(moments: &WrenchMoments, config: &LsqConfig) -> Result<Estimate> {
 /// than `τ` standard deviations the remaining distance to the fixed point is
 /// a fraction of `τ σ`. The streaming estimator's running re-solves use
 /// `τ = 0.01` (see `StreamingConfig::warm_start`; measured against full
-/// solves in `tests/streaming_warm_start.rs`).
+/// solves in `tests/core_suite/streaming_warm_start.rs`).
 ///
 /// # Errors
 /// As [`solve`].
@@ -900,7 +900,7 @@ mod tests {
 
     /// The least-squares estimate written out sample by sample with
     /// nalgebra's general routines (a compact form of
-    /// `tests/lsq_reference.rs`, here so that the unit tests alone check the
+    /// `tests/core_suite/lsq_reference.rs`, here so that the unit tests alone check the
     /// closed-form algebra): `(point, covariance, spread_deg, chi_square,
     /// residual_rms_nm, mean_pitch_m, weakest_std_m)`.
     #[allow(clippy::type_complexity)]

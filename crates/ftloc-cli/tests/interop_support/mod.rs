@@ -13,9 +13,7 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::sync::OnceLock;
 
-#[path = "../venv_support/mod.rs"]
-mod venv_support;
-pub use venv_support::{Venv, repo_root};
+pub use crate::venv_support::{Venv, repo_root};
 
 use serde_json::Value;
 
