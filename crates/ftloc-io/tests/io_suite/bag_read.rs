@@ -2,7 +2,7 @@
 //! storage and compression kind gives back exactly the samples of the CSV
 //! the bag was made from.
 
-mod bag_support;
+use crate::bag_support;
 
 use std::path::Path;
 

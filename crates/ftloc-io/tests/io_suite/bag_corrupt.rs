@@ -1,7 +1,7 @@
 //! Bad bags: truncated, corrupt, mistyped, undecodable, empty. Every one is
 //! a `BagError` with a reason, never a panic and never a silent success.
 
-mod bag_support;
+use crate::bag_support;
 
 use std::fs;
 use std::path::Path;

@@ -4,8 +4,8 @@
 //! error bound of linear interpolation (slerp is exact for this motion);
 //! samples outside a stream's span have no value, counted in a warning.
 
-mod bag_support;
-mod motion_support;
+use crate::bag_support;
+use crate::motion_support;
 
 use std::path::{Path, PathBuf};
 

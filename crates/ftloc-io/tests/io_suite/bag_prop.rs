@@ -1,7 +1,7 @@
 //! Property tests over arbitrary bytes: the CDR decoders and the MCAP path
 //! return errors on garbage, never panic, and round-trip what they encode.
 
-mod bag_support;
+use crate::bag_support;
 
 use std::path::Path;
 use std::sync::OnceLock;

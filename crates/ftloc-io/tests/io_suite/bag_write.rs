@@ -1,7 +1,7 @@
 //! ftloc's MCAP output, read back by the independent `rosbags` library (and
 //! by ftloc's own reader).
 
-mod bag_support;
+use crate::bag_support;
 
 use bag_support::{press_log, verify_mcap};
 use ftloc_core::{NoiseModel, lsq};

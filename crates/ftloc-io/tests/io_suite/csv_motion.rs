@@ -2,7 +2,7 @@
 //! is read back exactly, in every accepted spelling and unit; every fault
 //! names its place.
 
-mod motion_support;
+use crate::motion_support;
 
 use ftloc_core::Sample;
 use ftloc_io::csv_log::{AccelUnit, CsvLogReader, CsvOptions, GyroUnit, STANDARD_GRAVITY_M_PER_S2};
