@@ -756,6 +756,7 @@ pub fn locate_all_with_warnings(
 mod tests {
     use super::*;
     use crate::error::CoreError;
+    use crate::test_support::refused;
 
     #[test]
     fn method_names_round_trip() {
@@ -773,12 +774,12 @@ mod tests {
             noise_window_secs: 0.0,
             ..LocateConfig::default()
         };
-        assert!(ContactLocator::new(c).is_err());
+        assert_eq!(refused(ContactLocator::new(c)), "noise_window_secs");
         let c = LocateConfig {
             lowpass_hz: Some(f64::NAN),
             ..LocateConfig::default()
         };
-        assert!(c.validate().is_err());
+        assert_eq!(refused(c.validate()), "lowpass_hz");
     }
 
     #[test]
@@ -801,13 +802,8 @@ mod tests {
     /// point) in deterministic pseudo-noise, and a spike.
     fn press_log() -> Vec<Sample> {
         let point = nalgebra::Vector3::new(0.01, -0.02, 0.15);
-        let mut state = 12345u64;
-        let mut noise = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
-        };
+        let mut rng = ftloc_seeded::SplitMix64::new(12345);
+        let mut noise = move || 0.01 * rng.symmetric();
         (0..3000)
             .map(|i| {
                 let t = i as f64 * 1e-3;
