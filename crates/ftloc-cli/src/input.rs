@@ -8,6 +8,7 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use crate::exit::FileError;
+use crate::warning::Warning;
 use ftloc_core::Sample;
 use ftloc_io::csv_log::{CsvLogReader, HeaderSource, describe_delimiter};
 
@@ -337,12 +338,20 @@ impl Input<'_> {
         }
     }
 
-    /// The reader's warnings (one line each); a CSV log's once it is read
-    /// to its end.
-    pub fn warnings(&self) -> Vec<String> {
+    /// The reader's warnings, with the CLI's flags in their advice; a CSV
+    /// log's once it is read to its end.
+    pub fn warnings(&self) -> Vec<Warning> {
         match self {
-            Self::Csv(c) => c.reader.reader().map(|r| r.warnings().to_vec()).unwrap_or_default(),
-            Self::Bag(b) => b.samples.reader().map(|r| r.warnings()).unwrap_or_default(),
+            Self::Csv(c) => c
+                .reader
+                .reader()
+                .map(|r| r.warnings().iter().map(Warning::from).collect())
+                .unwrap_or_default(),
+            Self::Bag(b) => b
+                .samples
+                .reader()
+                .map(|r| r.warnings().iter().map(Warning::from).collect())
+                .unwrap_or_default(),
             Self::Arrays(_) => Vec::new(),
         }
     }

@@ -24,3 +24,4 @@ pub mod sim_log;
 pub mod start_time;
 pub mod stream;
 pub mod text_table;
+pub mod warning;

@@ -69,8 +69,8 @@ pub fn warn(warning: &str) {
 }
 
 /// Prints warnings on stderr, one line each.
-pub fn print_warnings(warnings: &[String]) {
+pub fn print_warnings(warnings: &[crate::warning::Warning]) {
     for w in warnings {
-        warn(w);
+        warn(&w.text);
     }
 }

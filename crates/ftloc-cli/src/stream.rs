@@ -19,6 +19,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde_json::json;
 
 use crate::exit::RuntimeFailure;
+use crate::warning::Warning;
 
 /// Output formats of `ftloc live` and `ftloc ros2`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -99,6 +100,8 @@ pub struct Pipeline {
     event_status_bits: u32,
     /// The device status bits seen (OR of every record's).
     pub status_bits: u32,
+    /// The warnings printed so far, for the summary line.
+    warnings: Vec<Warning>,
 }
 
 impl Pipeline {
@@ -129,6 +132,7 @@ impl Pipeline {
             last_time: 0.0,
             event_status_bits: 0,
             status_bits: 0,
+            warnings: Vec::new(),
         };
         // Check the estimator settings now (exit 2 on a bad flag).
         StreamingConfig::new(NoiseModel::isotropic(1.0, 1.0)?)
@@ -200,17 +204,22 @@ impl Pipeline {
     }
 
     /// Noise from the warm-up samples, floored at the quantisation step.
-    fn estimate_noise(&self, warm: &[Sample]) -> NoiseModel {
+    fn estimate_noise(&mut self, warm: &[Sample]) -> NoiseModel {
         let (qf, qt) = self.resolution;
         let floor = |q: f64| q / 12f64.sqrt();
         let wrenches = self.warmup_wrenches(warm);
         let (f, t) = match estimate_noise_from_differences(&wrenches) {
             Ok(n) => (n.force_std_n(), n.torque_std_nm()),
             Err(e) => {
-                crate::output::warn(&format!(
-                    "cannot estimate the sensor noise from the warm-up ({e}); \
-                     using the quantisation step (give --force-std and --torque-std)"
-                ));
+                let warning = Warning::new(
+                    "no_noise_level",
+                    format!(
+                        "cannot estimate the sensor noise from the warm-up ({e}); using the quantisation step (give \
+                         --force-std and --torque-std)"
+                    ),
+                );
+                crate::output::warn(&warning.text);
+                self.warnings.push(warning);
                 (Vector3::repeat(0.0), Vector3::repeat(0.0))
             }
         };
@@ -322,6 +331,21 @@ impl Pipeline {
     /// Whether a contact is open now.
     pub fn open_contact(&self) -> bool {
         matches!(&self.phase, Phase::Running(e) if e.in_contact())
+    }
+
+    /// The warnings printed so far (they go into the summary line).
+    pub fn warnings(&self) -> &[Warning] {
+        &self.warnings
+    }
+
+    /// `summary` (the summary line's object) with the warnings as its
+    /// `warnings` (texts) and `warning_details` (kind and text of each).
+    pub fn with_warnings(&self, mut summary: serde_json::Value) -> serde_json::Value {
+        if let Some(map) = summary.as_object_mut() {
+            map.insert("warnings".into(), json!(Warning::texts(&self.warnings)));
+            map.insert("warning_details".into(), json!(Warning::details(&self.warnings)));
+        }
+        summary
     }
 
     /// The noise model in use, as JSON (null before the warm-up ends).

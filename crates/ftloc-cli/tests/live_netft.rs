@@ -162,6 +162,36 @@ fn replay_runs_a_csv_through_the_same_pipeline() {
     check_contacts(&contacts, &truths());
     assert_eq!(summary["received"], 3200);
     assert_eq!(summary["stopped"], "end_of_replay");
+    assert_eq!(summary["warnings"], serde_json::json!([]), "{summary}");
+    assert_eq!(summary["warning_details"], serde_json::json!([]), "{summary}");
+}
+
+#[test]
+fn replay_warnings_are_in_the_summary_as_data() {
+    // Two samples: no noise level from the warm-up; the warning printed on
+    // stderr is in the summary line too, with its kind.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("short.csv");
+    std::fs::write(&path, "t,fx,fy,fz,tx,ty,tz\n0,1,2,3,0,0,0\n0.001,1,2,3,0,0,0\n").unwrap();
+    let out = ftloc(&[
+        "live",
+        "--replay",
+        path.to_str().unwrap(),
+        "--speed",
+        "0",
+        "--format",
+        "jsonl",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let (_, summary) = parse(&out);
+    let details = summary["warning_details"].as_array().unwrap();
+    assert_eq!(details.len(), 1, "{summary}");
+    assert_eq!(details[0]["kind"], "no_noise_level", "{summary}");
+    assert_eq!(details[0]["message"], summary["warnings"][0], "{summary}");
+    let message = details[0]["message"].as_str().unwrap();
+    assert!(message.contains("--force-std"), "{message}");
+    assert!(stderr.contains(&format!("ftloc: warning: {message}")), "{stderr}");
 }
 
 #[test]

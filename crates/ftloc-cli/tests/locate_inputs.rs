@@ -255,6 +255,13 @@ fn last_line_cut_short_by_a_crash() {
         "{warnings}"
     );
     assert!(v["warnings"][0].as_str().unwrap().contains("1502"), "{v:#}");
+    // The same warning as data: its kind, and the text stderr printed.
+    let details = v["warning_details"].as_array().unwrap();
+    assert_eq!(details.len(), v["warnings"].as_array().unwrap().len(), "{v:#}");
+    assert_eq!(details[0]["kind"], "incomplete_last_line", "{v:#}");
+    assert_eq!(details[0]["message"], v["warnings"][0], "{v:#}");
+    let message = details[0]["message"].as_str().unwrap();
+    assert!(warnings.contains(&format!("ftloc: warning: {message}\n")), "{warnings}");
     assert_eq!(v["log"]["samples"], 1500);
 }
 
@@ -351,6 +358,7 @@ fn json_says_what_produced_it() {
         assert!((f / 0.02 - 1.0).abs() < 0.25 && (m / 0.002 - 1.0).abs() < 0.25, "{v:#}");
     }
     assert_eq!(v["warnings"], Value::Array(vec![]));
+    assert_eq!(v["warning_details"], Value::Array(vec![]));
     let (v, _) = json(&path, &["--noise-force", "0.02", "--noise-torque", "0.002"], None);
     assert_eq!(v["noise"]["source"], "given");
     assert_eq!(v["noise"]["force_std_n"][1], 0.02);

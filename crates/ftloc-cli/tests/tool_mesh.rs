@@ -300,6 +300,9 @@ fn bad_meshes_and_flags_exit_2_with_one_line_and_doubtful_ones_warn() {
         warnings.contains("box_mm.stl: the mesh is") && warnings.contains("--mesh-unit mm"),
         "{warnings}"
     );
+    // The mesh's warnings come first, as data too.
+    assert_eq!(json["warning_details"][0]["kind"], "mesh_size", "{json}");
+    assert_eq!(json["warning_details"][0]["message"], json["warnings"][0], "{json}");
     // A box with one triangle missing: not closed.
     let mut open = box_triangles(&Isometry3::identity());
     open.pop();

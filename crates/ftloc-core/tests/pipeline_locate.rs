@@ -8,7 +8,7 @@ mod pipeline_common;
 use ftloc_core::lsq;
 use ftloc_core::noise::residual_map;
 use ftloc_core::pipeline::{
-    ContactFlag, ContactLocator, ContactResult, LocateConfig, Method, locate_all_with_warnings,
+    ContactFlag, ContactLocator, ContactResult, LocateConfig, LocatorWarning, Method, locate_all_with_warnings,
 };
 use ftloc_core::wrench::skew;
 use ftloc_core::{NoiseModel, Sample, Wrench};
@@ -27,7 +27,7 @@ fn bound(forces: &[Vector3<f64>], point: &Vector3<f64>, noise: &NoiseModel, base
     c + j * noise.covariance() * j.transpose() / baseline_samples
 }
 
-fn one(samples: &[Sample], config: &LocateConfig) -> (ContactResult, Vec<String>) {
+fn one(samples: &[Sample], config: &LocateConfig) -> (ContactResult, Vec<LocatorWarning>) {
     let (mut r, w) = locate_all_with_warnings(samples, config).unwrap();
     assert_eq!(r.len(), 1, "{r:?}");
     (r.remove(0), w)
@@ -242,12 +242,26 @@ fn nan_samples_are_skipped_and_counted() {
     samples[650].wrench.torque.z = f64::INFINITY;
     let (r, warnings) = one(&samples, &LocateConfig::default());
     assert!(r.estimate.nees(&point).unwrap() < CHI2_3_Q9999);
-    assert!(warnings.iter().any(|w| w.contains("5 non-finite")), "{warnings:?}");
+    assert!(
+        warnings.contains(&LocatorWarning::NonFiniteTotal { count: 5 }),
+        "{warnings:?}"
+    );
+    assert!(
+        warnings.iter().any(|w| w.to_string().contains("5 non-finite")),
+        "{warnings:?}"
+    );
     // Time going backwards is skipped too.
     let mut samples = log.build(8);
     samples[300].time_secs = samples[299].time_secs;
     let (_, warnings) = one(&samples, &LocateConfig::default());
-    assert!(warnings.iter().any(|w| w.contains("not later")), "{warnings:?}");
+    assert!(
+        warnings.iter().any(|w| matches!(w, LocatorWarning::NotLater { .. })),
+        "{warnings:?}"
+    );
+    assert!(
+        warnings.contains(&LocatorWarning::NotLaterTotal { count: 1 }),
+        "{warnings:?}"
+    );
 }
 
 #[test]
@@ -293,7 +307,10 @@ fn a_log_that_starts_inside_a_contact_is_warned_about() {
     let log = LogBuilder::new(Sensor::default(), 1.5).contact(c);
     let (_, warnings) = locate_all_with_warnings(&log.build(10), &LocateConfig::default()).unwrap();
     assert!(
-        warnings.iter().any(|w| w.contains("start inside a contact")),
+        warnings
+            .iter()
+            .any(|w| matches!(w, LocatorWarning::StartsInContact { .. })
+                && w.to_string().contains("start inside a contact")),
         "{warnings:?}"
     );
 }

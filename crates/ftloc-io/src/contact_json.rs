@@ -231,6 +231,10 @@ pub struct LocateJson {
     /// `ftloc: warning: ` prefix).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub warnings: Option<Vec<String>>,
+    /// The same warnings as data, in the same order: each one's kind and
+    /// text (docs/locate.md, "Warnings").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warning_details: Option<Vec<WarningJson>>,
     /// With `--truth`: each contact against the simulator's truth.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub truth: Option<TruthJson>,
@@ -248,9 +252,20 @@ impl LocateJson {
             log: None,
             noise: None,
             warnings: None,
+            warning_details: None,
             truth: None,
         }
     }
+}
+
+/// One warning as data: what kind of case it is and its text.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct WarningJson {
+    /// A stable snake_case name of the case (`skipped_rows`,
+    /// `time_unit_ignored`, `mesh_size`, ...; the table in docs/locate.md).
+    pub kind: String,
+    /// The text printed on stderr (without the `ftloc: warning: ` prefix).
+    pub message: String,
 }
 
 /// The input log of a `locate` run.

@@ -40,7 +40,7 @@ fn read_all(path: &Path, options: &BagOptions) -> (Vec<Sample>, Vec<String>) {
         .by_ref()
         .collect::<Result<Vec<_>, _>>()
         .unwrap_or_else(|e| panic!("read {}: {e}", path.display()));
-    (out, samples.warnings())
+    (out, samples.warnings().iter().map(ToString::to_string).collect())
 }
 
 fn iso(p: [f64; 3], roll_pitch_yaw: [f64; 3]) -> Isometry3<f64> {
@@ -524,7 +524,8 @@ fn unusable_or_ambiguous_motion_topics_are_not_picked_but_said() {
             .any(|w| w.contains("several geometry_msgs/msg/PoseStamped topics")
                 && w.contains("/tool_pose")
                 && w.contains("/other_pose")
-                && w.contains("--pose-topic NAME")),
+                && w.contains("choose one by name")
+                && !w.contains("--")),
         "{warnings:?}"
     );
     // Named, one of them is read.

@@ -12,7 +12,7 @@ use motion_support::{KnownMotion, imu_values, pose_values};
 fn read(text: &str, options: &CsvOptions) -> Result<(Vec<Sample>, Vec<String>), LogError> {
     let mut reader = CsvLogReader::from_reader("log.csv", text.as_bytes(), options)?;
     let samples = reader.by_ref().collect::<Result<Vec<_>, _>>()?;
-    Ok((samples, reader.warnings().to_vec()))
+    Ok((samples, reader.warnings().iter().map(ToString::to_string).collect()))
 }
 
 fn read_err(text: &str) -> LogError {
@@ -260,7 +260,8 @@ fn an_accelerometer_in_the_wrong_unit_is_pointed_out() {
     assert!(
         warnings[0]
             .starts_with("log.csv:2: the accelerometer reads 1.000 m/s2 (median magnitude of the first 64 readings)")
-            && warnings[0].contains("pass --accel-unit g"),
+            && warnings[0].ends_with("the log may be in g")
+            && !warnings[0].contains("--"),
         "{warnings:?}"
     );
     let g = CsvOptions {
@@ -271,7 +272,7 @@ fn an_accelerometer_in_the_wrong_unit_is_pointed_out() {
     // A log in m/s2 read as g.
     let (_, warnings) = read(&log(9.80665), &g).unwrap();
     assert!(
-        warnings[0].contains("gives 9.807 g") && warnings[0].contains("drop --accel-unit g"),
+        warnings[0].contains("gives 9.807 g") && warnings[0].ends_with("the log may be in m/s2"),
         "{warnings:?}"
     );
     assert!(read(&log(9.80665), &CsvOptions::default()).unwrap().1.is_empty());

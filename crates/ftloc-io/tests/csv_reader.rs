@@ -8,7 +8,7 @@ use ftloc_io::error::LogError;
 fn read(text: &str, options: &CsvOptions) -> Result<(Vec<Sample>, Vec<String>), LogError> {
     let mut reader = CsvLogReader::from_reader("log.csv", text.as_bytes(), options)?;
     let samples = reader.by_ref().collect::<Result<Vec<_>, _>>()?;
-    Ok((samples, reader.warnings().to_vec()))
+    Ok((samples, reader.warnings().iter().map(ToString::to_string).collect()))
 }
 
 fn read_ok(text: &str) -> Vec<Sample> {
@@ -505,7 +505,9 @@ fn time_units_convert_to_seconds() {
         ..options()
     };
     let (_, w) = read("%time,fx,fy,fz,tx,ty,tz\n1000,1,2,3,4,5,6\n", &o).unwrap();
-    assert!(w[0].contains("--time-unit ms is ignored"), "{w:?}");
+    assert!(w[0].contains("the time unit ms is ignored"), "{w:?}");
+    // The library names no flag: the CLI adds its own.
+    assert!(!w[0].contains("--"), "{w:?}");
 }
 
 #[test]
@@ -549,7 +551,8 @@ fn gzip_and_zstd_logs_are_read_transparently() {
         let s: Vec<Sample> = reader.by_ref().collect::<Result<_, _>>().unwrap();
         assert!(!s.is_empty() && s.len() < plain.len(), "{name}: {}", s.len());
         assert_eq!(s[..], plain[..s.len()]);
-        let w = reader.warnings().join("\n");
+        let w: Vec<String> = reader.warnings().iter().map(ToString::to_string).collect();
+        let w = w.join("\n");
         assert!(
             w.contains(&format!("the {name} data ends early")) || w.contains(&format!("the {name} data is corrupt")),
             "{w}"

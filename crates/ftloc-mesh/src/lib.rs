@@ -29,6 +29,6 @@ pub mod on_mesh;
 pub mod tool_mesh;
 
 pub use error::MeshError;
-pub use load::{LoadedMesh, MeshUnit, load_mesh, parse_pose};
+pub use load::{LoadedMesh, MeshUnit, MeshWarning, load_mesh, parse_pose};
 pub use on_mesh::{MeshConfig, MeshEstimate, MeshFlag, Source, locate_on_mesh};
 pub use tool_mesh::{LineHit, ToolMesh};

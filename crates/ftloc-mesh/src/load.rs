@@ -92,9 +92,9 @@ pub fn parse_pose(text: &str) -> Result<Isometry3<f64>, MeshError> {
 pub struct LoadedMesh {
     /// The mesh in the sensor frame (metres).
     pub mesh: ToolMesh,
-    /// Warnings, one line each, naming the file: implausible size or
-    /// distance, not closed.
-    pub warnings: Vec<String>,
+    /// Warnings, each naming the file: implausible size or distance, not
+    /// closed.
+    pub warnings: Vec<MeshWarning>,
 }
 
 /// Reads `path` (`.stl`, binary or ASCII, or `.obj`), scales it by `unit`,
@@ -223,31 +223,101 @@ fn line_at_fault(bytes: &[u8], format: &str) -> Option<usize> {
 
 /// The warnings about a loaded mesh: its size, its distance, whether it is
 /// closed.
-fn check(mesh: &ToolMesh, path: &Path, unit: MeshUnit) -> Vec<String> {
-    let name = path.display();
+fn check(mesh: &ToolMesh, path: &Path, unit: MeshUnit) -> Vec<MeshWarning> {
+    let file = path.display().to_string();
     let mut out = Vec::new();
     let size_m = mesh.size_m();
-    let other = match unit {
-        MeshUnit::Metre => "--mesh-unit mm",
-        MeshUnit::Millimetre => "--mesh-unit m",
-    };
     if !(MIN_PLAUSIBLE_SIZE_M..=MAX_PLAUSIBLE_SIZE_M).contains(&size_m) {
-        out.push(format!(
-            "{name}: the mesh is {size_m:.3e} m across (read in {}), not the size of a tool: if its unit is wrong, pass {other}",
-            unit.as_str()
-        ));
+        out.push(MeshWarning::ImplausibleSize {
+            file: file.clone(),
+            size_m,
+            unit,
+        });
     }
     let distance_m = mesh.distance_from_origin_m();
     if distance_m > MAX_PLAUSIBLE_DISTANCE_M {
-        out.push(format!(
-            "{name}: the mesh is {distance_m:.3} m from the sensor's origin: check --mesh-pose (sensor_from_mesh) and --mesh-unit"
-        ));
+        out.push(MeshWarning::FarFromSensor {
+            file: file.clone(),
+            distance_m,
+        });
     }
-    if let Some(open) = mesh.open_edges() {
-        out.push(format!(
-            "{name}: the mesh is not closed ({open} edge(s) with other than two triangles): the inward side of its \
-             surface follows the triangles' winding, and lines through a hole find no contact; close it in the CAD tool"
-        ));
+    if let Some(open_edges) = mesh.open_edges() {
+        out.push(MeshWarning::NotClosed { file, open_edges });
     }
     out
+}
+
+/// What is doubtful about a loaded mesh (its text names the file; no
+/// command-line flags: the caller adds its own advice).
+#[derive(Debug, Clone, PartialEq)]
+pub enum MeshWarning {
+    /// A bounding box larger than [`MAX_PLAUSIBLE_SIZE_M`] or smaller than
+    /// [`MIN_PLAUSIBLE_SIZE_M`] across: the unit is likely wrong.
+    ImplausibleSize {
+        /// The mesh file.
+        file: String,
+        /// The bounding box's diagonal (m).
+        size_m: f64,
+        /// The unit it was read in.
+        unit: MeshUnit,
+    },
+    /// The mesh lies more than [`MAX_PLAUSIBLE_DISTANCE_M`] from the
+    /// sensor's origin: a wrong pose or unit.
+    FarFromSensor {
+        /// The mesh file.
+        file: String,
+        /// Its distance from the sensor's origin (m).
+        distance_m: f64,
+    },
+    /// Edges with other than two triangles (holes, loose triangles).
+    NotClosed {
+        /// The mesh file.
+        file: String,
+        /// How many such edges.
+        open_edges: usize,
+    },
+}
+
+impl MeshWarning {
+    /// A stable snake_case name of the case, for machine-readable output.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::ImplausibleSize { .. } => "mesh_size",
+            Self::FarFromSensor { .. } => "mesh_far_from_sensor",
+            Self::NotClosed { .. } => "mesh_not_closed",
+        }
+    }
+
+    /// The other unit, for the advice of [`Self::ImplausibleSize`].
+    pub fn other_unit(unit: MeshUnit) -> MeshUnit {
+        match unit {
+            MeshUnit::Metre => MeshUnit::Millimetre,
+            MeshUnit::Millimetre => MeshUnit::Metre,
+        }
+    }
+}
+
+impl std::fmt::Display for MeshWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::ImplausibleSize { file, size_m, unit } => write!(
+                f,
+                "{file}: the mesh is {size_m:.3e} m across (read in {}), not the size of a tool: its unit may be \
+                 wrong ({} instead?)",
+                unit.as_str(),
+                Self::other_unit(*unit).as_str()
+            ),
+            Self::FarFromSensor { file, distance_m } => write!(
+                f,
+                "{file}: the mesh is {distance_m:.3} m from the sensor's origin: check its pose (sensor_from_mesh) \
+                 and its unit"
+            ),
+            Self::NotClosed { file, open_edges } => write!(
+                f,
+                "{file}: the mesh is not closed ({open_edges} edge(s) with other than two triangles): the inward \
+                 side of its surface follows the triangles' winding, and lines through a hole find no contact; close \
+                 it in the CAD tool"
+            ),
+        }
+    }
 }

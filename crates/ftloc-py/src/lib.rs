@@ -18,6 +18,7 @@ use ftloc_cli::exit::{FileError, RuntimeFailure, one_line, usage_message};
 use ftloc_cli::input::arrays::{ARRAYS_NAME, ArrayInput, ArrayLog};
 use ftloc_cli::input::{self, Input, InputArgs};
 use ftloc_cli::report::plot_data::PlotCollector;
+use ftloc_cli::warning::Warning;
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator};
 use ftloc_core::{ContactResult, NoiseModel, Payload, Sample, Wrench};
 use ftloc_io::contact_json::ContactJson;
@@ -159,12 +160,13 @@ fn _locate(py: Python<'_>, argv: Vec<String>, payload_json: Option<String>) -> P
                 config.payload = payload;
                 config.validate()?;
             }
-            let mut report = locate::locate_file_with(&args, config)?;
+            let report = locate::locate_file_with(&args, config)?;
             let mut late = Vec::new();
             locate::write_mcap(&args, &report, &mut |w| late.push(w))?;
             locate::write_plots(&args, &report)?;
-            report.warnings.extend(late);
-            Ok((serde_json::to_string(&report.json)?, report.warnings))
+            let mut warnings = Warning::texts(&report.warnings);
+            warnings.extend(late);
+            Ok((serde_json::to_string(&report.json)?, warnings))
         };
         run().map_err(|e| py_error(&e))
     })
@@ -253,7 +255,7 @@ fn _locate_arrays(
                 locate::mesh::apply_to_report(m, &mut report);
             }
             locate::write_plots(&args, &report)?;
-            Ok((serde_json::to_string(&report.json)?, report.warnings))
+            Ok((serde_json::to_string(&report.json)?, Warning::texts(&report.warnings)))
         };
         run().map_err(|e| py_error(&e))
     })
@@ -306,7 +308,7 @@ fn _read_log<'py>(py: Python<'py>, argv: Vec<String>) -> PyResult<(Bound<'py, Py
                     w.extend_from_slice(&wv);
                 }
             }
-            Ok((c, source.warnings()))
+            Ok((c, Warning::texts(&source.warnings())))
         };
         run().map_err(|e| py_error(&e))
     })?;
@@ -339,7 +341,7 @@ fn _calibrate(py: Python<'_>, argv: Vec<String>) -> PyResult<(String, Vec<String
             let settings = calibrate::settings(&args)?;
             let source = input::open(&args.file, &args.input)?;
             let mut warnings = Vec::new();
-            let result = calibrate::calibrate(&settings, source, &mut |w| warnings.extend_from_slice(w))?;
+            let result = calibrate::calibrate(&settings, source, &mut |w| warnings.extend(Warning::texts(w)))?;
             Ok((result.json_string()?, warnings))
         };
         run().map_err(|e| py_error(&e))
@@ -370,7 +372,7 @@ fn _calibrate_arrays(
             let settings = calibrate::settings(&args)?;
             let source = Input::Arrays(Box::new(ArrayInput::new(log)?));
             let mut warnings = Vec::new();
-            let result = calibrate::calibrate(&settings, source, &mut |w| warnings.extend_from_slice(w))?;
+            let result = calibrate::calibrate(&settings, source, &mut |w| warnings.extend(Warning::texts(w)))?;
             Ok((result.json_string()?, warnings))
         };
         run().map_err(|e| py_error(&e))

@@ -223,7 +223,7 @@ pub fn settings(args: &CalibrateArgs) -> anyhow::Result<CalibrateSettings> {
 pub fn calibrate(
     settings: &CalibrateSettings,
     mut source: input::Input<'_>,
-    on_warning: &mut dyn FnMut(&[String]),
+    on_warning: &mut dyn FnMut(&[crate::warning::Warning]),
 ) -> anyhow::Result<Calibration> {
     let CalibrateSettings {
         gravity_world,

@@ -29,6 +29,7 @@ use ftloc_io::bag;
 
 use crate::input::BagArgs;
 use crate::output;
+use crate::warning::Warning;
 
 /// Arguments of `ftloc convert`.
 #[derive(Debug, clap::Args)]
@@ -111,19 +112,23 @@ pub fn run(args: ConvertArgs) -> anyhow::Result<()> {
     if let Some(out) = &args.out {
         crate::sidecar::write(out, &provenance(&args, &samples, rows, &columns, out))?;
     }
-    let mut warnings = samples.warnings();
+    let mut warnings: Vec<Warning> = samples.warnings().iter().map(Warning::from).collect();
     if without_orientation > 0 && samples.orientation_topic().is_some() {
-        warnings.push(format!(
-            "{}: {without_orientation} samples are outside the orientation topic's coverage; their qw,qx,qy,qz cells are empty",
-            args.bag.display()
+        warnings.push(Warning::new(
+            "outside_orientation_span",
+            format!(
+                "{}: {without_orientation} samples are outside the orientation topic's coverage; their qw,qx,qy,qz \
+                 cells are empty",
+                args.bag.display()
+            ),
         ));
     }
     if without_orientation > 0 && motion.pose {
-        warnings.push(
+        warnings.push(Warning::new(
+            "samples_without_pose",
             "the samples without a pose have empty qw..qz and px..pz cells: `ftloc locate` reads them as samples \
-             without a pose"
-                .to_owned(),
-        );
+             without a pose",
+        ));
     }
     output::print_warnings(&warnings);
     Ok(())

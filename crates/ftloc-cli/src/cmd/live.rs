@@ -248,7 +248,7 @@ fn run_device(args: &LiveArgs, out: &mut Output) -> anyhow::Result<()> {
     pipeline.finish(out)?;
     let stats = client.stats();
     let elapsed = started.elapsed().as_secs_f64();
-    out.summary(json!({
+    out.summary(pipeline.with_warnings(json!({
         "received": stats.records.received,
         "accepted": stats.records.accepted,
         "lost": stats.records.lost,
@@ -270,7 +270,7 @@ fn run_device(args: &LiveArgs, out: &mut Output) -> anyhow::Result<()> {
         "noise": pipeline.noise_json(),
         "stopped": stopped,
         "source": format!("netft://{device}"),
-    }))?;
+    })))?;
     match failure {
         Some(e) => Err(anyhow!(RuntimeFailure(e.to_string()))),
         None => Ok(()),
@@ -401,7 +401,7 @@ fn run_replay(args: &LiveArgs, path: &std::path::Path, out: &mut Output) -> anyh
     }
     pipeline.finish(out)?;
     let elapsed = started.elapsed().as_secs_f64();
-    out.summary(json!({
+    out.summary(pipeline.with_warnings(json!({
         "received": pipeline.samples,
         "accepted": pipeline.samples,
         "lost": 0,
@@ -418,5 +418,5 @@ fn run_replay(args: &LiveArgs, path: &std::path::Path, out: &mut Output) -> anyh
         "noise": pipeline.noise_json(),
         "stopped": stopped,
         "source": path.display().to_string(),
-    }))
+    })))
 }

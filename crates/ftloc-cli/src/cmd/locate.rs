@@ -24,6 +24,7 @@ use output::{Format, RunSummary};
 
 use crate::input::{self, InputArgs, parse_positive};
 use crate::report::{self, plot_data::PlotCollector, plot_data::PlotData};
+use crate::warning::Warning;
 
 /// Arguments of `ftloc locate`.
 #[derive(Debug, clap::Args)]
@@ -112,12 +113,21 @@ pub struct LocateReport {
     pub json: LocateJson,
     /// Where the times and the motion came from, for the table's first lines.
     pub summary: RunSummary,
-    /// The warnings, one line each, as they are printed on stderr.
-    pub warnings: Vec<String>,
+    /// The warnings as they are printed on stderr (and in `json`).
+    pub warnings: Vec<Warning>,
     /// With `--plot`: what the pictures are drawn from ([`write_plots`]).
     pub plot: Option<PlotData>,
     /// The contacts behind `json.contacts`, in the same order.
     pub results: Vec<ContactResult>,
+}
+
+impl LocateReport {
+    /// The JSON's `warnings` and `warning_details` made again from
+    /// [`Self::warnings`] (after a step added some).
+    pub fn set_json_warnings(&mut self) {
+        self.json.warnings = Some(Warning::texts(&self.warnings));
+        self.json.warning_details = Some(Warning::details(&self.warnings));
+    }
 }
 
 /// Runs the command.
@@ -179,7 +189,7 @@ pub fn locate_file_with(args: &LocateArgs, config: LocateConfig) -> anyhow::Resu
     }
     if let Some(t) = &truth_file {
         report.warnings.extend(truth_unit_warnings(t, &args.input, &args.truth));
-        report.json.warnings = Some(report.warnings.iter().map(|w| w.replace('\n', " ")).collect());
+        report.set_json_warnings();
     }
     if let (Some(t), Some(path)) = (&truth_file, &args.truth) {
         report.json.truth = Some(truth::compare(&path.display().to_string(), t, &report.json.contacts));
@@ -291,13 +301,16 @@ pub fn locate_with(
     }
     let mut warnings = source.warnings();
     if rotating {
-        warnings.push(format!(
-            "{name}: the payload has no inertia_kgm2, so its rotational terms (I α + ω × I ω) stay in the data; \
-             `ftloc calibrate` on a log of free motion with rotation identifies the inertia"
+        warnings.push(Warning::new(
+            "payload_without_inertia",
+            format!(
+                "{name}: the payload has no inertia_kgm2, so its rotational terms (I α + ω × I ω) stay in the data; \
+                 `ftloc calibrate` on a log of free motion with rotation identifies the inertia"
+            ),
         ));
     }
     warnings.extend(unit_warnings(&results, torque_unit, &name));
-    warnings.extend(locator.warnings().iter().map(|w| format!("{name}: {w}")));
+    warnings.extend(locator.warnings().iter().map(|w| Warning::from_locator(&name, w)));
 
     results.sort_by(|a, b| a.t_start.total_cmp(&b.t_start));
     let contacts: Vec<ContactJson> = results.iter().map(ContactJson::from_result).collect();
@@ -328,7 +341,8 @@ pub fn locate_with(
         torque_std_nm: n.torque_std_nm().into(),
     });
     result.frame = frame;
-    result.warnings = Some(warnings.iter().map(|w| w.replace('\n', " ")).collect());
+    result.warnings = Some(Warning::texts(&warnings));
+    result.warning_details = Some(Warning::details(&warnings));
     Ok(LocateReport {
         json: result,
         summary: RunSummary {
@@ -343,24 +357,31 @@ pub fn locate_with(
 
 /// A warning when the truth file says the log was written in other units
 /// than the flags read it in.
-fn truth_unit_warnings(t: &truth::TruthFile, args: &InputArgs, path: &Option<PathBuf>) -> Vec<String> {
+fn truth_unit_warnings(t: &truth::TruthFile, args: &InputArgs, path: &Option<PathBuf>) -> Vec<Warning> {
     let name = path.as_ref().map_or(String::new(), |p| p.display().to_string());
     let mut out = Vec::new();
     let same = |a: &str, b: &str| a.eq_ignore_ascii_case(b);
     if let Some(unit) = &t.torque_unit
         && !same(unit, &args.torque_unit)
     {
-        out.push(format!(
-            "{name}: the truth says the log's torque is in {unit}, but it was read as {}: pass --torque-unit {unit}",
-            args.torque_unit
+        out.push(Warning::new(
+            "truth_torque_unit",
+            format!(
+                "{name}: the truth says the log's torque is in {unit}, but it was read as {}: pass --torque-unit \
+                 {unit}",
+                args.torque_unit
+            ),
         ));
     }
     if let Some(unit) = &t.force_unit
         && !same(unit, &args.force_unit)
     {
-        out.push(format!(
-            "{name}: the truth says the log's force is in {unit}, but it was read as {}: pass --force-unit {unit}",
-            args.force_unit
+        out.push(Warning::new(
+            "truth_force_unit",
+            format!(
+                "{name}: the truth says the log's force is in {unit}, but it was read as {}: pass --force-unit {unit}",
+                args.force_unit
+            ),
         ));
     }
     out
@@ -373,16 +394,20 @@ pub const MAX_PLAUSIBLE_LEVER_M: f64 = 3.0;
 /// A warning when contacts lie implausibly far from the sensor: the point,
 /// or for an unobservable event the line of action's point nearest the
 /// sensor (the contact is at least that far).
-fn unit_warnings(results: &[ContactResult], torque_unit: &str, name: &str) -> Option<String> {
+fn unit_warnings(results: &[ContactResult], torque_unit: &str, name: &str) -> Option<Warning> {
     let far = results
         .iter()
         .map(|r| r.estimate.point.unwrap_or(r.estimate.line.point).norm())
         .filter(|d| *d > MAX_PLAUSIBLE_LEVER_M)
         .count();
     (far > 0).then(|| {
-        format!(
-            "{name}: {far} contact point(s) more than {MAX_PLAUSIBLE_LEVER_M} m from the sensor (torque unit {torque_unit}): \
-             if the torque columns are in N*mm, pass --torque-unit Nmm; if the forces are in mN, --force-unit mN"
+        Warning::new(
+            "implausibly_far_contacts",
+            format!(
+                "{name}: {far} contact point(s) more than {MAX_PLAUSIBLE_LEVER_M} m from the sensor (torque unit \
+                 {torque_unit}): if the torque columns are in N*mm, pass --torque-unit Nmm; if the forces are in mN, \
+                 --force-unit mN"
+            ),
         )
     })
 }

@@ -91,6 +91,7 @@ mod config;
 mod fit;
 mod fit_thread;
 mod flags;
+mod warning;
 
 use std::collections::VecDeque;
 
@@ -100,6 +101,7 @@ pub use config::{
 };
 pub use fit::residual_scale;
 pub use flags::pitch_std;
+pub use warning::LocatorWarning;
 
 pub use crate::contact::{ContactFlag, ContactFlags, ContactResult};
 use crate::error::Result;
@@ -208,7 +210,7 @@ pub struct ContactLocator {
     segmenter: Option<Segmenter>,
     events: Vec<EventBuffer>,
     ready: VecDeque<ContactResult>,
-    warnings: Vec<String>,
+    warnings: Vec<LocatorWarning>,
     /// Time intervals of saturated raw samples, oldest first.
     saturated: VecDeque<(f64, f64)>,
     last_was_saturated: bool,
@@ -335,7 +337,7 @@ impl ContactLocator {
 
     /// Warnings so far (skipped samples, start-up fallbacks, unlocalised
     /// events).
-    pub fn warnings(&self) -> &[String] {
+    pub fn warnings(&self) -> &[LocatorWarning] {
         &self.warnings
     }
 
@@ -368,20 +370,18 @@ impl ContactLocator {
             Ok(()) => {}
             Err(Refusal::NonFinite) => {
                 if self.check.non_finite() == 1 {
-                    self.warnings.push(format!(
-                        "non-finite sample (NaN or infinite) at t = {} s skipped; further ones are counted",
-                        sample.time_secs
-                    ));
+                    self.warnings.push(LocatorWarning::NonFinite {
+                        time_secs: sample.time_secs,
+                    });
                 }
                 return Ok(self.ready.pop_front());
             }
             Err(Refusal::NotLater) => {
                 if self.check.not_later() == 1 {
-                    self.warnings.push(format!(
-                        "sample at t = {} s is not later than the previous one ({} s): skipped; further ones are counted",
-                        sample.time_secs,
-                        self.check.last_time_secs()
-                    ));
+                    self.warnings.push(LocatorWarning::NotLater {
+                        time_secs: sample.time_secs,
+                        previous_secs: self.check.last_time_secs(),
+                    });
                 }
                 return Ok(self.ready.pop_front());
             }
@@ -451,13 +451,10 @@ impl ContactLocator {
         self.collect_fits(true)?;
         let (non_finite, not_later) = self.skipped();
         if non_finite > 0 {
-            self.warnings
-                .push(format!("{non_finite} non-finite sample(s) skipped in total"));
+            self.warnings.push(LocatorWarning::NonFiniteTotal { count: non_finite });
         }
         if not_later > 0 {
-            self.warnings.push(format!(
-                "{not_later} sample(s) not later than their predecessor skipped in total"
-            ));
+            self.warnings.push(LocatorWarning::NotLaterTotal { count: not_later });
         }
         Ok(self.ready.pop_front())
     }
@@ -513,9 +510,7 @@ impl ContactLocator {
                     }
                     lowpass = Some(lp);
                 }
-                None => self
-                    .warnings
-                    .push("the sample rate is unknown (fewer than 2 samples): low-pass filter not applied".to_string()),
+                None => self.warnings.push(LocatorWarning::LowpassWithoutRate),
             }
         }
         self.segmenter = Some(Segmenter::new(self.config.events, noise, lowpass, self.rate_hz)?);
@@ -531,22 +526,19 @@ impl ContactLocator {
             Ok(q) => {
                 let wrenches: Vec<Wrench> = prefix.iter().map(|s| s.wrench).collect();
                 let noise = estimate_noise_from_differences(&wrenches).unwrap_or(q.noise);
-                self.warnings.push(format!(
-                    "the log seems to start inside a contact or with motion (the quietest part of the first {} s \
-                     is not stationary: ratio {:.1}); the noise was estimated from sample-to-sample differences \
-                     instead: give the noise model explicitly if events look wrong",
-                    self.config.noise_window_secs, q.nonstationarity
-                ));
+                self.warnings.push(LocatorWarning::StartsInContact {
+                    window_secs: self.config.noise_window_secs,
+                    ratio: q.nonstationarity,
+                });
                 Some(noise)
             }
             Err(e) => {
                 if !prefix.is_empty() {
-                    self.warnings.push(format!(
-                        "the noise level could not be estimated from the first {} s ({} samples): {e}; \
-                         no contact can be detected without it: give the noise model explicitly",
-                        self.config.noise_window_secs,
-                        prefix.len()
-                    ));
+                    self.warnings.push(LocatorWarning::NoNoiseLevel {
+                        window_secs: self.config.noise_window_secs,
+                        samples: prefix.len(),
+                        reason: e.to_string(),
+                    });
                 }
                 None
             }
@@ -661,10 +653,10 @@ impl ContactLocator {
         };
         let n = buffer.samples.len();
         if n < 2 {
-            self.warnings.push(format!(
-                "the event at t = {:.6} s has {n} sample(s): too few to localise, skipped",
-                buffer.t_start
-            ));
+            self.warnings.push(LocatorWarning::TooFewSamples {
+                t_start_secs: buffer.t_start,
+                samples: n,
+            });
             return Ok(());
         }
         let saturated = self.saturated_between(buffer.t_start, buffer.t_end);
@@ -738,7 +730,7 @@ pub fn locate_all(samples: &[Sample], config: &LocateConfig) -> Result<Vec<Conta
 pub fn locate_all_with_warnings(
     samples: &[Sample],
     config: &LocateConfig,
-) -> Result<(Vec<ContactResult>, Vec<String>)> {
+) -> Result<(Vec<ContactResult>, Vec<LocatorWarning>)> {
     let mut locator = ContactLocator::new(*config)?;
     let mut out = Vec::new();
     for s in samples {

@@ -23,8 +23,10 @@
 pub mod cdr;
 mod error;
 pub mod msgs;
+mod warning;
 
 pub use error::{BagError, MessageFault, TopicInfo, TopicList};
+pub use warning::{BagWarning, MotionKind, NotUsedReason};
 
 #[cfg(feature = "ros2")]
 mod decoded;
@@ -400,7 +402,7 @@ mod imp {
         }
 
         /// Warnings (none).
-        pub fn warnings(&self) -> Vec<String> {
+        pub fn warnings(&self) -> Vec<super::BagWarning> {
             Vec::new()
         }
     }

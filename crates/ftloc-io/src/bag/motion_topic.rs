@@ -10,6 +10,7 @@ use super::error::{BagError, TopicInfo, TopicList};
 use super::message::TopicRequest;
 use super::msgs::{IMU, POSE_STAMPED, same_type};
 use super::storage::BagStorage;
+use super::warning::{BagWarning, MotionKind, NotUsedReason};
 
 const IMU_TYPES: &[&str] = &[IMU];
 const POSE_TYPES: &[&str] = &[POSE_STAMPED];
@@ -36,17 +37,10 @@ impl Motion {
         }
     }
 
-    fn flag(self) -> &'static str {
+    fn kind(self) -> MotionKind {
         match self {
-            Motion::Imu => "--imu-topic",
-            Motion::Pose => "--pose-topic",
-        }
-    }
-
-    fn role(self) -> &'static str {
-        match self {
-            Motion::Imu => "the sensor's IMU",
-            Motion::Pose => "the sensor pose",
+            Motion::Imu => MotionKind::Imu,
+            Motion::Pose => MotionKind::Pose,
         }
     }
 }
@@ -60,7 +54,7 @@ pub(crate) fn motion_track(
     choice: &MotionTopic,
     motion: Motion,
     options: &BagOptions,
-    notes: &mut Vec<String>,
+    notes: &mut Vec<BagWarning>,
 ) -> Result<Option<(String, TimedStream)>, BagError> {
     let stream = |name: &str| {
         let requests = vec![TopicRequest {
@@ -69,7 +63,7 @@ pub(crate) fn motion_track(
         }];
         TimedStream::new(storage.messages(requests), motion.decoder(), options.use_record_time)
     };
-    let path = storage.path.display();
+    let path = storage.path.display().to_string();
     let type_name = motion.types()[0];
     match choice {
         MotionTopic::Off => Ok(None),
@@ -87,26 +81,27 @@ pub(crate) fn motion_track(
                 [only] => *only,
                 several => {
                     let list = TopicList(several.iter().map(|(t, _)| t.clone()).collect());
-                    notes.push(format!(
-                        "{path}: several {type_name} topics ({list}): none is read as {}; choose one with {} NAME",
-                        motion.role(),
-                        motion.flag()
-                    ));
+                    notes.push(BagWarning::SeveralMotionTopics {
+                        bag: path,
+                        motion: motion.kind(),
+                        type_name: type_name.to_owned(),
+                        topics: list.to_string(),
+                    });
                     return Ok(None);
                 }
             };
-            let not_used = |why: String| {
-                format!(
-                    "{path}: the bag's {type_name} topic {} is not read as {}: {why}",
-                    info.name,
-                    motion.role()
-                )
+            let not_used = |reason: NotUsedReason| BagWarning::MotionTopicNotUsed {
+                bag: path.clone(),
+                motion: motion.kind(),
+                type_name: type_name.to_owned(),
+                topic: info.name.clone(),
+                reason,
             };
             if format != "cdr" || info.message_count == 0 {
                 notes.push(not_used(if info.message_count == 0 {
-                    "it has no messages".to_owned()
+                    NotUsedReason::NoMessages
                 } else {
-                    format!("it is serialized as {format:?}, not CDR")
+                    NotUsedReason::NotCdr(format.clone())
                 }));
                 return Ok(None);
             }
@@ -129,11 +124,7 @@ pub(crate) fn motion_track(
                 .map(|_| ()),
             };
             if let Err(fault) = first {
-                notes.push(not_used(format!(
-                    "its first message: {fault}; {} NAME picks another, {} none silences this",
-                    motion.flag(),
-                    motion.flag()
-                )));
+                notes.push(not_used(NotUsedReason::FirstMessage(fault.to_string())));
                 return Ok(None);
             }
             Ok(Some((info.name.clone(), stream(&info.name))))

@@ -60,7 +60,7 @@ pub struct BagSamples {
     pub(crate) done: bool,
     pub(crate) last_time_ns: Option<i64>,
     /// Warnings from opening the bag (motion topics not used, and why).
-    pub(crate) notes: Vec<String>,
+    pub(crate) notes: Vec<super::BagWarning>,
 }
 
 impl BagSamples {
@@ -124,10 +124,10 @@ impl BagSamples {
         self.pose.as_ref().map(|p| *p.coverage())
     }
 
-    /// Warnings, one line each: motion topics found but not used (and
-    /// why); once the iterator has ended, the samples outside a motion
-    /// stream's time span, with their counts.
-    pub fn warnings(&self) -> Vec<String> {
+    /// Warnings: motion topics found but not used (and why); once the
+    /// iterator has ended, the samples outside a motion stream's time span,
+    /// with their counts.
+    pub fn warnings(&self) -> Vec<super::BagWarning> {
         let mut out = self.notes.clone();
         if let Some((name, track)) = &self.imu {
             out.extend(

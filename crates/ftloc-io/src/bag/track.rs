@@ -140,7 +140,7 @@ impl Coverage {
 
     /// A warning when some samples got no value from the stream `what`
     /// (`the IMU topic /imu`) whose value is `quantity` (`IMU reading`).
-    pub fn warning(&self, bag: &str, what: &str, quantity: &str) -> Option<String> {
+    pub fn warning(&self, bag: &str, what: &str, quantity: &str) -> Option<super::BagWarning> {
         let missing = self.uncovered();
         if missing == 0 {
             return None;
@@ -165,11 +165,14 @@ impl Coverage {
                 MAX_GAP_NS as f64 / 1e9
             ));
         }
-        Some(format!(
-            "{bag}: {missing} of {total} samples are outside {what}'s time span ({}): they have no {quantity} \
-             (never extrapolated)",
-            parts.join(", ")
-        ))
+        Some(super::BagWarning::OutsideSpan {
+            bag: bag.to_owned(),
+            stream: what.to_owned(),
+            quantity: quantity.to_owned(),
+            missing,
+            total,
+            details: parts.join(", "),
+        })
     }
 }
 
@@ -296,7 +299,7 @@ mod tests {
         c.count(&At::<ImuReading>::After);
         c.count(&At::<ImuReading>::After);
         c.count(&At::Value(v(0.0)));
-        let w = c.warning("b", "the IMU topic /imu", "IMU reading").unwrap();
+        let w = c.warning("b", "the IMU topic /imu", "IMU reading").unwrap().to_string();
         assert!(
             w.starts_with("b: 3 of 4 samples are outside the IMU topic /imu's time span"),
             "{w}"

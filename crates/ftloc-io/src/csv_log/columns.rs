@@ -5,6 +5,7 @@
 //! in [`TIME_SECONDS_ALIASES`] etc.; when two columns name the same quantity
 //! the first alias wins and a warning says so.
 
+use super::warning::{CsvWarning, ImuGroup};
 use crate::error::{LogError, Place};
 
 /// Header names of a time column in seconds (or in `--time-unit`).
@@ -157,7 +158,7 @@ impl ColumnLayout {
         has_rate: bool,
         nanosecond_column: bool,
         place: &Place,
-    ) -> Result<(Self, Vec<String>), LogError> {
+    ) -> Result<(Self, Vec<CsvWarning>), LogError> {
         let mut finder = Finder::new(header, place);
         let mut missing: Vec<String> = Vec::new();
         let time = finder.time(has_rate, nanosecond_column, &mut missing);
@@ -265,7 +266,7 @@ struct Finder<'a> {
     /// The names, [`normalise`]d.
     lower: Vec<String>,
     place: &'a Place,
-    warnings: Vec<String>,
+    warnings: Vec<CsvWarning>,
 }
 
 /// The time source a header gives.
@@ -275,7 +276,7 @@ struct TimeChoice {
     /// With `field.header.stamp`: the `%time` column to fall back on.
     fallback: Option<usize>,
     /// When several columns give the time.
-    warning: Option<String>,
+    warning: Option<CsvWarning>,
 }
 
 impl<'a> Finder<'a> {
@@ -306,12 +307,11 @@ impl<'a> Finder<'a> {
                 .iter()
                 .map(|&i| format!("{} ({})", i + 1, self.header[i].trim()))
                 .collect();
-            self.warnings.push(format!(
-                "{}: columns {} all name {what}; using column {}",
-                self.place,
-                list.join(", "),
-                list[0]
-            ));
+            self.warnings.push(CsvWarning::DuplicateColumns {
+                place: self.place.to_string(),
+                quantity: what.to_owned(),
+                columns: list,
+            });
         }
         hits.first().copied()
     }
@@ -363,14 +363,9 @@ impl<'a> Finder<'a> {
         } else {
             None
         };
-        let warning = (sources.len() > 1).then(|| {
-            let names: Vec<&str> = sources.iter().map(|(_, n)| n.as_str()).collect();
-            format!(
-                "{}: columns {} all give the time; using {}",
-                self.place,
-                names.join(" and "),
-                names[0]
-            )
+        let warning = (sources.len() > 1).then(|| CsvWarning::SeveralTimeSources {
+            place: self.place.to_string(),
+            sources: sources.iter().map(|(_, n)| n.clone()).collect(),
         });
         let source = match sources.first() {
             Some((source, _)) => Some(*source),
@@ -449,7 +444,7 @@ impl OptionalHits {
         &self,
         header: &[String],
         place: &Place,
-        warnings: &mut Vec<String>,
+        warnings: &mut Vec<CsvWarning>,
     ) -> Result<OptionalColumns, LogError> {
         let orientation = complete::<4>(&self.orientation).map_err(|(found, _)| LogError::PartialOrientation {
             place: place.clone(),
@@ -492,25 +487,25 @@ fn imu_columns(
     gyro: Option<[usize; 3]>,
     header: &[String],
     place: &Place,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<CsvWarning>,
 ) -> Option<ImuColumns> {
     match (accel, gyro) {
         (Some(accel), Some(gyro)) => Some(ImuColumns { accel, gyro }),
         (None, None) => None,
         (Some(accel), None) => {
-            warnings.push(format!(
-                "{place}: accelerometer columns {} but no gyro columns (wx,wy,wz): an IMU reading needs both, \
-                 so they are ignored; add the gyro's wx,wy,wz (rad/s, or --gyro-unit deg/s) to use them",
-                names_of(header, &accel)
-            ));
+            warnings.push(CsvWarning::HalfImu {
+                place: place.to_string(),
+                found: ImuGroup::Accelerometer,
+                columns: names_of(header, &accel),
+            });
             None
         }
         (None, Some(gyro)) => {
-            warnings.push(format!(
-                "{place}: gyro columns {} but no accelerometer columns (ax,ay,az): an IMU reading needs both, \
-                 so they are ignored; add the accelerometer's ax,ay,az (m/s2, or --accel-unit g) to use them",
-                names_of(header, &gyro)
-            ));
+            warnings.push(CsvWarning::HalfImu {
+                place: place.to_string(),
+                found: ImuGroup::Gyro,
+                columns: names_of(header, &gyro),
+            });
             None
         }
     }
@@ -838,10 +833,10 @@ mod tests {
         assert_eq!(l.imu, None);
         assert_eq!(l.needed_fields, 7);
         assert_eq!(w.len(), 1);
-        assert!(w[0].contains("no gyro columns"), "{w:?}");
+        assert!(w[0].to_string().contains("no gyro columns"), "{w:?}");
         let (l, w) = ColumnLayout::resolve(&header("t,fx,fy,fz,tx,ty,tz,wx,wy,wz"), false, false, &place()).unwrap();
         assert_eq!(l.imu, None);
-        assert!(w[0].contains("no accelerometer columns"), "{w:?}");
+        assert!(w[0].to_string().contains("no accelerometer columns"), "{w:?}");
     }
 
     #[test]
@@ -849,6 +844,6 @@ mod tests {
         let (l, w) = ColumnLayout::resolve(&header("t,force_x,fx,fy,fz,tx,ty,tz"), false, false, &place()).unwrap();
         assert_eq!(l.force[0], 2);
         assert_eq!(w.len(), 1);
-        assert!(w[0].contains("force x"), "{w:?}");
+        assert!(w[0].to_string().contains("force x"), "{w:?}");
     }
 }

@@ -67,6 +67,7 @@ mod decompress;
 mod reader;
 mod record;
 mod units;
+mod warning;
 
 pub use columns::{ColumnLayout, ImuColumns, TimeSource};
 pub use decompress::Compression;
@@ -77,6 +78,7 @@ pub use reader::{
 };
 pub use record::{DELIMITERS, MAX_RECORD_BYTES, detect_delimiter};
 pub use units::{AccelUnit, ForceUnit, GyroUnit, STANDARD_GRAVITY_M_PER_S2, TimeUnit, TorqueUnit, UnknownUnit};
+pub use warning::{CsvWarning, ImuGroup};
 
 /// How to read a log: units, the layout of a headerless file, and, when it
 /// has no time column, its rate.

@@ -13,6 +13,7 @@ use super::columns::{ColumnLayout, ROS2_ECHO_COLUMNS, TimeSource, printable};
 use super::decompress::Decompressed;
 use super::record::{MAX_RECORD_BYTES, Record, RecordError, RecordReader, delimiter_name, detect_delimiter};
 use super::units::TimeUnit;
+use super::warning::CsvWarning;
 use crate::error::{LogError, Place};
 
 /// Largest force component (N) accepted; beyond it a unit mistake is assumed.
@@ -145,7 +146,7 @@ pub struct CsvLogReader<R: Read> {
     previous_line: u64,
     stats: ReadStats,
     first_skipped: Option<(u64, String)>,
-    warnings: Vec<String>,
+    warnings: Vec<CsvWarning>,
     done: bool,
 }
 
@@ -305,16 +306,21 @@ impl<R: Read> CsvLogReader<R> {
         if let Some(unit) = options.time_unit
             && !seconds_column
         {
-            warnings.push(format!(
-                "{place}: --time-unit {unit} is ignored: the times come from {}",
-                time_text(&layout, options.rate_hz)
-            ));
+            warnings.push(CsvWarning::TimeUnitIgnored {
+                place: place.to_string(),
+                unit,
+                times_from: match (layout.time, options.rate_hz) {
+                    (TimeSource::Rate, Some(hz)) => format!("the row number at {hz} Hz"),
+                    _ => time_text(&layout, options.rate_hz),
+                },
+                rate_hz: options.rate_hz.filter(|_| matches!(layout.time, TimeSource::Rate)),
+            });
         }
         if options.rate_hz.is_some() && !matches!(layout.time, TimeSource::Rate) {
-            warnings.push(format!(
-                "{place}: --rate is ignored because {} gives the times",
-                time_text(&layout, None)
-            ));
+            warnings.push(CsvWarning::RateIgnored {
+                place: place.to_string(),
+                times_from: time_text(&layout, None),
+            });
         }
         let time_scale = match options.time_unit {
             Some(unit) if unit != TimeUnit::Nanosecond => unit.to_seconds(),
@@ -452,9 +458,9 @@ impl<R: Read> CsvLogReader<R> {
         self.stats
     }
 
-    /// Warnings so far (duplicate columns, ignored `--rate`, skipped rows),
-    /// one line each. The skipped-rows warning is added when the log ends.
-    pub fn warnings(&self) -> &[String] {
+    /// Warnings so far (duplicate columns, an ignored sample rate, skipped
+    /// rows). The skipped-rows warning is added when the log ends.
+    pub fn warnings(&self) -> &[CsvWarning] {
         &self.warnings
     }
 
@@ -483,10 +489,12 @@ impl<R: Read> CsvLogReader<R> {
             });
         }
         if let Some(reason) = failure {
-            self.warnings.push(format!(
-                "{}: {reason} after line {}: the {} rows before are used",
-                self.path, self.record.line, stats.rows
-            ));
+            self.warnings.push(CsvWarning::CutShort {
+                file: self.path.clone(),
+                reason,
+                line: self.record.line,
+                rows: stats.rows,
+            });
         }
         if let Some(e) = self.check_intervals() {
             return Some(e);
@@ -506,10 +514,13 @@ impl<R: Read> CsvLogReader<R> {
                 max_percent: MAX_SKIPPED_FRACTION * 100.0,
             });
         }
-        self.warnings.push(format!(
-            "{}: skipped {} of {} rows with missing, NaN or infinite values (first at line {first_line}, {first_column})",
-            self.path, stats.skipped, stats.rows
-        ));
+        self.warnings.push(CsvWarning::SkippedRows {
+            file: self.path.clone(),
+            skipped: stats.skipped,
+            rows: stats.rows,
+            first_line,
+            first_column,
+        });
         None
     }
 
@@ -581,12 +592,11 @@ impl<R: Read> CsvLogReader<R> {
             && field_nanos(record.field(i)) == Ok(Some(0))
         {
             // Unstamped ROS 1 messages: the receive time is all there is.
-            self.warnings.push(format!(
-                "{}:{line}: {} is 0 (the messages are not stamped): the times come from {} (the receive time) instead",
-                self.path,
-                self.layout.name(i),
-                self.layout.name(fallback)
-            ));
+            self.warnings.push(CsvWarning::Unstamped {
+                place: format!("{}:{line}", self.path),
+                stamp: self.layout.name(i).to_owned(),
+                receive_time: self.layout.name(fallback).to_owned(),
+            });
             self.layout.time = TimeSource::Nanoseconds(fallback);
             self.layout.time_fallback = None;
         }
@@ -904,22 +914,17 @@ impl<R: Read> CsvLogReader<R> {
         magnitudes.sort_by(f64::total_cmp);
         let median = magnitudes[magnitudes.len() / 2];
         let place = format!("{}:{}", self.path, self.first_accel_line);
-        let g = super::STANDARD_GRAVITY_M_PER_S2;
-        if self.accel_unit == super::AccelUnit::MetrePerSecondSquared && median < MIN_PLAUSIBLE_SPECIFIC_FORCE_M_PER_S2
-        {
-            self.warnings.push(format!(
-                "{place}: the accelerometer reads {median:.3} m/s2 (median magnitude of the first {} readings), \
-                 where one at rest reads {g} m/s2: if the log is in g, pass --accel-unit g",
-                magnitudes.len()
-            ));
-        } else if self.accel_unit == super::AccelUnit::StandardGravity && median > MAX_PLAUSIBLE_SPECIFIC_FORCE_M_PER_S2
-        {
-            self.warnings.push(format!(
-                "{place}: read in g the accelerometer gives {:.3} g (median magnitude of the first {} readings), \
-                 where one at rest reads 1 g: if the log is in m/s2, drop --accel-unit g",
-                median / g,
-                magnitudes.len()
-            ));
+        let suspect = match self.accel_unit {
+            super::AccelUnit::MetrePerSecondSquared => median < MIN_PLAUSIBLE_SPECIFIC_FORCE_M_PER_S2,
+            super::AccelUnit::StandardGravity => median > MAX_PLAUSIBLE_SPECIFIC_FORCE_M_PER_S2,
+        };
+        if suspect {
+            self.warnings.push(CsvWarning::AccelUnitSuspect {
+                place,
+                read_as: self.accel_unit,
+                median_m_per_s2: median,
+                readings: magnitudes.len(),
+            });
         }
     }
 
@@ -997,15 +1002,13 @@ impl<R: Read> Iterator for CsvLogReader<R> {
                 Err(e @ (LogError::ShortRow { .. } | LogError::NotNumeric { .. })) if !self.record.terminated => {
                     // The last line, without its line break: a log cut short.
                     self.stats.rows -= 1;
-                    self.warnings.push(format!(
-                        "{}:{line}: the last line is incomplete (no line break, and {}): ignored, the log was \
-                         probably cut short",
-                        self.path,
-                        match e {
+                    self.warnings.push(CsvWarning::IncompleteLastLine {
+                        place: format!("{}:{line}", self.path),
+                        what: match e {
                             LogError::ShortRow { got, expected, .. } => format!("{got} of {expected} fields"),
                             _ => "a broken number".to_owned(),
-                        }
-                    ));
+                        },
+                    });
                 }
                 Err(e) => {
                     self.done = true;

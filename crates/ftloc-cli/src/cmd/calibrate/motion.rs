@@ -57,7 +57,7 @@ pub fn calibrate(
     mut source: Input<'_>,
     gravity_world: Vector3<f64>,
     window_secs: Option<f64>,
-    on_warning: &mut dyn FnMut(&[String]),
+    on_warning: &mut dyn FnMut(&[crate::warning::Warning]),
 ) -> anyhow::Result<super::Calibration> {
     let name = source.name();
     let mut head: Vec<Sample> = Vec::with_capacity(NOISE_SAMPLES);

@@ -8,6 +8,8 @@ use ftloc_core::ContactResult;
 use ftloc_io::contact_json::{ContactJson, MeshContactJson};
 use ftloc_mesh::{LoadedMesh, MeshConfig, MeshUnit, Source, locate_on_mesh};
 
+use crate::warning::Warning;
+
 /// The mesh flags of `ftloc locate`.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct MeshArgs {
@@ -52,23 +54,28 @@ pub fn apply_to_report(mesh: &LoadedMesh, report: &mut super::LocateReport) {
     }
     let name = report.json.log.as_ref().map_or(String::new(), |l| l.file.clone());
     let extra = apply(mesh, &report.results, &mut report.json.contacts, &name);
-    report.warnings.splice(0..0, mesh.warnings.iter().cloned().chain(extra));
-    report.json.warnings = Some(report.warnings.iter().map(|w| w.replace('\n', " ")).collect());
+    report
+        .warnings
+        .splice(0..0, mesh.warnings.iter().map(Warning::from).chain(extra));
+    report.set_json_warnings();
 }
 
 /// Each contact of `json` (in the order of `results`) on `mesh`: `point`,
 /// `std`, `covariance` and `observable` from the mesh estimate when there
 /// is one, `source`, `mesh` and the mesh flags always. Returns the
 /// warnings (one when an event has no mean wrench to intersect).
-pub fn apply(mesh: &LoadedMesh, results: &[ContactResult], json: &mut [ContactJson], name: &str) -> Vec<String> {
+pub fn apply(mesh: &LoadedMesh, results: &[ContactResult], json: &mut [ContactJson], name: &str) -> Vec<Warning> {
     let config = MeshConfig::default();
     let mut warnings = Vec::new();
     for (r, c) in results.iter().zip(json.iter_mut()) {
         let e = locate_on_mesh(&mesh.mesh, r, &config);
         if r.mean_wrench.is_none() && r.estimate.point.is_none() {
-            warnings.push(format!(
-                "{name}: the event at t = {:.6} s has no mean wrench to intersect with the mesh",
-                r.t_start
+            warnings.push(Warning::new(
+                "no_mean_wrench",
+                format!(
+                    "{name}: the event at t = {:.6} s has no mean wrench to intersect with the mesh",
+                    r.t_start
+                ),
             ));
         }
         let wrench_point = c.point;
