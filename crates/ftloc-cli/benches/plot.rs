@@ -12,9 +12,9 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ftloc_cli::cmd::locate::locate_with;
 use ftloc_cli::input::Input;
 use ftloc_cli::input::arrays::{ArrayInput, ArrayLog};
+use ftloc_cli::locate::locate_with;
 use ftloc_cli::report::plot_contact::draw_contact;
 use ftloc_cli::report::plot_data::PlotCollector;
 use ftloc_cli::report::plot_timeline::draw_timeline;

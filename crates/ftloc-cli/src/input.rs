@@ -273,6 +273,20 @@ impl Input<'_> {
         }
     }
 
+    /// The frame id of the first wrench messages, before the samples are
+    /// read (a bag's, read ahead here: its first sample is kept for the
+    /// pass); `None` for a CSV log or arrays, or when they have none.
+    /// [`Self::frame_id`] at the end says whether all messages share it.
+    pub fn first_frame_id(&mut self) -> Option<String> {
+        match self {
+            Self::Csv(_) | Self::Arrays(_) => None,
+            Self::Bag(b) => {
+                b.samples.look_ahead();
+                b.samples.reader().and_then(|r| r.frame_id()).map(str::to_owned)
+            }
+        }
+    }
+
     /// What the input is, for the provenance of the output; a CSV log's
     /// once it is read to its end or before its first sample (the times of
     /// unstamped messages come from another column, found while reading).

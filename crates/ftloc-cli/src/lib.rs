@@ -1,6 +1,6 @@
 //! The `ftloc` command as a library: every subcommand's arguments and `run`
 //! ([`cmd`]), and the locate and calibrate orchestration that returns the
-//! JSON objects instead of printing them ([`cmd::locate::locate`],
+//! JSON objects instead of printing them ([`locate::locate`],
 //! [`cmd::calibrate::calibrate`]), so that the binary and the Python module
 //! (`crates/ftloc-py`) produce their answers from the same functions.
 //!
@@ -17,6 +17,7 @@ pub mod cmd;
 pub mod exit;
 pub mod input;
 pub mod interrupt;
+pub mod locate;
 pub mod output;
 pub mod report;
 pub mod sidecar;

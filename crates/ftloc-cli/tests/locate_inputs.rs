@@ -275,9 +275,27 @@ fn standard_input() {
     let zst = zstd::encode_all(plain.as_bytes(), 3).unwrap();
     let (v, _) = json(Path::new("-"), &[], Some(&zst));
     assert_press(&v);
-    let run = ftloc(&["--out", "x.mcap"], Path::new("-"), Some(plain.as_bytes()));
-    assert_eq!(run.status, Some(2));
-    assert!(run.stderr.contains("standard input"), "{}", run.stderr);
+    // --out is written during the one pass: from standard input too, the
+    // same bytes as from the file.
+    let d = dir();
+    let path = file(&d, "log.csv", plain.clone());
+    let (from_file, from_stdin) = (d.path().join("file.mcap"), d.path().join("stdin.mcap"));
+    let start = ["--start-time", "2026-01-01T00:00:00Z"];
+    let run = ftloc(
+        &[&["--out", from_file.to_str().unwrap()][..], &start].concat(),
+        &path,
+        None,
+    );
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let run = ftloc(
+        &[&["--out", from_stdin.to_str().unwrap()][..], &start].concat(),
+        Path::new("-"),
+        Some(plain.as_bytes()),
+    );
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let bytes = std::fs::read(&from_file).unwrap();
+    assert!(bytes.len() > 1000);
+    assert_eq!(bytes, std::fs::read(&from_stdin).unwrap());
 }
 
 #[test]

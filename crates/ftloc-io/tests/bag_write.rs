@@ -209,3 +209,65 @@ fn non_finite_contacts_are_refused() {
     let err = write_contacts_mcap(&out, &samples, &[contact], "s").unwrap_err();
     assert!(err.to_string().contains("out of range"), "{err}");
 }
+
+#[test]
+fn contacts_added_during_the_pass_give_the_same_bytes() {
+    // Two overlapping contacts and one later, given whole to
+    // write_contacts_mcap_with, or to the streaming writer each just before
+    // the first sample at its start (the later ones first where they tie).
+    let samples = press_log(1000, 1000.0, 5);
+    let wrenches: Vec<_> = samples[300..700].iter().map(|s| s.wrench).collect();
+    let noise = NoiseModel::isotropic(0.02 / 3f64.sqrt(), 0.001 / 3f64.sqrt()).unwrap();
+    let estimate = lsq::estimate(&wrenches, &lsq::LsqConfig::new(noise)).unwrap();
+    let contact = |t_start: f64, t_end: f64| {
+        let mut c = ContactJson::from_estimate(&estimate, t_start, t_end, 10.0);
+        c.samples = 400;
+        c
+    };
+    let contacts = vec![contact(0.3, 0.7), contact(0.3, 0.5), contact(0.8, 0.9)];
+    let dir = bag_support::temp_dir();
+    let whole = dir.path().join("whole.mcap");
+    let options = bag::McapOptions {
+        frame_id: "ft_sensor",
+        start_time_ns: Some(1_767_225_600_000_000_000),
+    };
+    bag::write_contacts_mcap_with(&whole, &samples, &contacts, &options).unwrap();
+    let streamed = dir.path().join("streamed.mcap");
+    let mut writer = bag::ContactsMcapWriter::create(&streamed, &options).unwrap();
+    let mut to_add: Vec<&ContactJson> = contacts.iter().collect();
+    for s in &samples {
+        // The ones starting by this sample, in order.
+        let (now, later): (Vec<&ContactJson>, Vec<&ContactJson>) =
+            to_add.into_iter().partition(|c| c.t_start <= s.time_secs);
+        for c in now {
+            writer.add_contact(c.clone());
+        }
+        to_add = later;
+        writer.write_sample(s).unwrap();
+    }
+    writer.finish().unwrap();
+    let (a, b) = (std::fs::read(&whole).unwrap(), std::fs::read(&streamed).unwrap());
+    assert!(a.len() > 10_000, "{}", a.len());
+    assert!(a == b, "{} and {} bytes differ", a.len(), b.len());
+    // Added out of order (the later contact first), the same again.
+    let reordered = dir.path().join("reordered.mcap");
+    let mut writer = bag::ContactsMcapWriter::create(&reordered, &options).unwrap();
+    for c in contacts.iter().rev() {
+        writer.add_contact(c.clone());
+    }
+    let stable: Vec<ContactJson> = vec![contacts[2].clone(), contacts[1].clone(), contacts[0].clone()];
+    for s in &samples {
+        writer.write_sample(s).unwrap();
+    }
+    writer.finish().unwrap();
+    // Ties keep the order they were added in (a stable sort by t_start).
+    let mut sorted = stable;
+    sorted.sort_by(|x, y| x.t_start.total_cmp(&y.t_start));
+    let expected = dir.path().join("expected.mcap");
+    bag::write_contacts_mcap_with(&expected, &samples, &sorted, &options).unwrap();
+    assert!(std::fs::read(&reordered).unwrap() == std::fs::read(&expected).unwrap());
+    assert!(
+        std::fs::read(&reordered).unwrap() != a,
+        "the order of tied contacts matters"
+    );
+}

@@ -13,10 +13,10 @@ use std::path::PathBuf;
 
 use clap::{Args as _, Parser};
 use ftloc_cli::cmd::calibrate::{self, CalibrateArgs};
-use ftloc_cli::cmd::locate::{self, LocateArgs};
 use ftloc_cli::exit::{FileError, RuntimeFailure, one_line, usage_message};
 use ftloc_cli::input::arrays::{ARRAYS_NAME, ArrayInput, ArrayLog};
 use ftloc_cli::input::{self, Input, InputArgs};
+use ftloc_cli::locate::{self, LocateArgs};
 use ftloc_cli::report::plot_data::PlotCollector;
 use ftloc_cli::warning::Warning;
 use ftloc_core::streaming::{Status, StreamingConfig, StreamingEstimator};
@@ -162,7 +162,7 @@ fn _locate(py: Python<'_>, argv: Vec<String>, payload_json: Option<String>) -> P
             }
             let report = locate::locate_file_with(&args, config)?;
             let mut late = Vec::new();
-            locate::write_mcap(&args, &report, &mut |w| late.push(w))?;
+            locate::warn_about_mcap_clock(&args, &report, &mut |w| late.push(w))?;
             locate::write_plots(&args, &report)?;
             let mut warnings = Warning::texts(&report.warnings);
             warnings.extend(late);

@@ -11,9 +11,9 @@ use clap::Parser as _;
 
 use ftloc_sim::experiment::ExperimentConfig;
 
-// The one command that runs another: `locate`'s library function (the one
-// the Python module calls) on the simulated log.
-use crate::cmd::locate::{self, LocateArgs};
+// `locate`'s work (the function `ftloc locate` and the Python module call)
+// on the simulated log: outside `cmd/`, so no command imports another.
+use crate::locate::{self, LocateArgs};
 use crate::report::run_paper_experiment;
 
 /// `ftloc locate`'s flags, parsed from words.

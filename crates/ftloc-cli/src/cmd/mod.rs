@@ -1,7 +1,7 @@
 //! One module per subcommand; each has its clap `Args` and a `run`. What
 //! several commands share lives outside `cmd/` (`crate::input`,
-//! `crate::output`, `crate::stream`, ...): no command imports another
-//! (but `demo`, which runs `locate`'s library function on its log).
+//! `crate::output`, `crate::stream`, `crate::locate` (the work of `locate`,
+//! which `demo` runs on its log too), ...): no command imports another.
 
 pub mod calibrate;
 pub mod convert;

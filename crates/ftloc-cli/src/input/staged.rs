@@ -14,6 +14,11 @@ pub struct Staged<I, E> {
     position: fn(&I) -> u64,
     /// The positions of the samples of the last batch.
     positions: Vec<u64>,
+    /// The first item, read here by [`Self::look_ahead`] and not returned
+    /// yet (`Some(None)`: the stream was empty), with its position.
+    /// Boxed: a sample is large, and rarely there.
+    #[allow(clippy::type_complexity)]
+    first: Option<Box<(Option<Result<Sample, E>>, u64)>>,
 }
 
 enum Stage<I, E> {
@@ -35,7 +40,30 @@ where
             stage: Stage::Here(Box::new(reader)),
             position,
             positions: Vec::new(),
+            first: None,
         }
+    }
+
+    /// Reads the first item on this thread (before the reader moves to its
+    /// own), so that what the reader learns from it (a bag's frame id) can
+    /// be asked here; the item is returned first. Nothing once reading has
+    /// started.
+    pub(crate) fn look_ahead(&mut self) {
+        if self.first.is_none()
+            && let Stage::Here(r) = &mut self.stage
+        {
+            let item = r.next();
+            let position = (self.position)(r);
+            self.first = Some(Box::new((item, position)));
+        }
+    }
+
+    /// The item [`Self::look_ahead`] read, if not returned yet.
+    fn take_first(&mut self) -> Option<Option<Result<Sample, E>>> {
+        let (item, position) = *self.first.take()?;
+        self.positions.clear();
+        self.positions.push(position);
+        Some(item)
     }
 
     /// The position of sample `index` of the last batch.
@@ -77,6 +105,9 @@ where
     }
 
     pub(crate) fn next(&mut self) -> Option<Result<Sample, E>> {
+        if let Some(item) = self.take_first() {
+            return item;
+        }
         self.start();
         self.positions.clear();
         match &mut self.stage {
@@ -89,6 +120,9 @@ where
     /// The next samples (at least one) into `out`, or the error of the next
     /// one; `None` at the end.
     pub(crate) fn next_batch(&mut self, out: &mut Vec<Sample>) -> Option<Result<(), E>> {
+        if let Some(item) = self.take_first() {
+            return batch_of_one(item, out);
+        }
         self.start();
         match &mut self.stage {
             Stage::Ahead(a) => a.next_batch(out, &mut self.positions),

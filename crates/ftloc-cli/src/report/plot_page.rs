@@ -9,7 +9,7 @@ use ftloc_io::contact_json::LocateJson;
 
 use super::plot_contact::CONTACT_SIZE;
 use super::plot_timeline::TIMELINE_SIZE;
-use crate::cmd::locate::output::contact_rows;
+use crate::locate::output::contact_rows;
 use crate::text_table::Align;
 
 /// The page's style sheet.

@@ -25,7 +25,7 @@ const LABEL_SPACE_PX: f64 = 14.0;
 
 /// Log times from this on (s) are shown after the first sample, as in the
 /// table output.
-pub use crate::cmd::locate::output::EPOCH_SECS;
+pub use crate::locate::output::EPOCH_SECS;
 
 /// The time axis: the log's span and the offset subtracted for the axis.
 #[derive(Debug, Clone, Copy)]

@@ -61,7 +61,8 @@ pub use decoded::{QUATERNION_NORM_TOLERANCE, REORDER_WINDOW, unit_quaternion};
 pub use samples::BagSamples;
 #[cfg(feature = "ros2")]
 pub use writer::{
-    BASELINE_SAMPLES, ContactMarkers, McapOptions, contact_markers, write_contacts_mcap, write_contacts_mcap_with,
+    BASELINE_SAMPLES, ContactMarkers, ContactsMcapWriter, McapOptions, contact_markers, write_contacts_mcap,
+    write_contacts_mcap_with,
 };
 
 use std::path::Path;

@@ -31,11 +31,11 @@
 //! * `force`: an arrow along the mean force change ending at the point;
 //! * `label`: a text with the contact's number and time.
 
-use std::borrow::Borrow;
+use std::borrow::{Borrow, Cow};
 use std::collections::{BTreeMap, VecDeque};
 use std::fs::File;
 use std::io::BufWriter;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use ftloc_core::{Sample, Wrench};
 use mcap::records::MessageHeader;
@@ -164,7 +164,7 @@ fn segment(point: &Vector3<f64>, direction: &Vector3<f64>, centre: &Vector3<f64>
 /// One contact on its way out: the sample lines gathered over its event.
 struct PendingContact<'c> {
     index: usize,
-    contact: &'c ContactJson,
+    contact: Cow<'c, ContactJson>,
     stride: usize,
     seen: usize,
     /// Mean wrench of the samples just before the event (bias, gravity).
@@ -174,11 +174,11 @@ struct PendingContact<'c> {
 }
 
 impl<'c> PendingContact<'c> {
-    fn new(index: usize, contact: &'c ContactJson) -> Self {
+    fn new(index: usize, contact: Cow<'c, ContactJson>) -> Self {
         Self {
             index,
-            contact,
             stride: contact.samples.div_ceil(MAX_SAMPLE_LINES).max(1),
+            contact,
             seen: 0,
             baseline: Wrench::default(),
             lines: Vec::new(),
@@ -225,7 +225,7 @@ pub fn contact_markers<'s>(
         .iter()
         .copied()
         .collect();
-    let mut pending = PendingContact::new(index, contact);
+    let mut pending = PendingContact::new(index, Cow::Borrowed(contact));
     for sample in event {
         pending.feed(sample, &recent);
     }
@@ -258,7 +258,7 @@ impl Out {
 }
 
 fn markers_of(pending: &PendingContact<'_>, stamp: Time, frame_id: &str) -> Vec<Marker> {
-    let c = pending.contact;
+    let c = &*pending.contact;
     let id = i32::try_from(pending.index).unwrap_or(i32::MAX);
     let base = |ns: &str, marker_type: MarkerType, color_rgba: [f32; 4]| Marker {
         stamp,
@@ -329,7 +329,7 @@ fn markers_of(pending: &PendingContact<'_>, stamp: Time, frame_id: &str) -> Vec<
 }
 
 fn flush_contact(out: &mut Out, path: &Path, pending: &PendingContact<'_>, frame_id: &str) -> Result<(), BagError> {
-    let c = pending.contact;
+    let c = &*pending.contact;
     let what = format!("contact {}", pending.index);
     let (stamp, log_time) = times(path, c.t_end, out.shift_ns.unwrap_or(0), &what)?;
     if let Some(point) = c.point {
@@ -375,89 +375,170 @@ pub fn write_contacts_mcap_with<S: Borrow<Sample>>(
     contacts: &[ContactJson],
     options: &McapOptions<'_>,
 ) -> Result<(), BagError> {
-    let frame_id = options.frame_id;
-    let file = File::create(path).map_err(|e| BagError::io(path, e))?;
-    let write_options = WriteOptions::new()
-        .profile("ros2")
-        .library(concat!("ftloc ", env!("CARGO_PKG_VERSION")))
-        .compression(Some(Compression::Zstd))
-        .compression_threads(0);
-    let mut writer = write_options
-        .create(BufWriter::new(file))
-        .map_err(|e| write_error(path, e))?;
-    let mut channel = |type_name: &str, topic: &str| -> Result<u16, BagError> {
-        let schema = schema_text(type_name).unwrap_or_default();
-        let schema_id = writer
-            .add_schema(type_name, "ros2msg", schema.as_bytes())
+    let mut writer = ContactsMcapWriter::create(path, options)?;
+    for contact in contacts {
+        writer.queue_contact(contact.clone());
+    }
+    for sample in samples {
+        writer.write_sample(sample.borrow())?;
+    }
+    writer.finish()
+}
+
+/// The MCAP file of [`write_contacts_mcap_with`] written as the samples
+/// come, in one pass over a log: the contacts are added as they are
+/// found, each before the first sample after its event's end is written
+/// (a caller that finds them later holds those samples back: `ftloc locate
+/// --out` holds the samples a contact still to come can reach). The bytes
+/// are those of [`write_contacts_mcap_with`] on the same samples and
+/// contacts.
+pub struct ContactsMcapWriter {
+    path: PathBuf,
+    frame_id: String,
+    start_time_ns: Option<i64>,
+    out: Out,
+    /// The contacts not written yet, in time order (of `t_start`).
+    pending: VecDeque<PendingContact<'static>>,
+    /// Contacts written so far.
+    written_contacts: usize,
+    /// The wrenches of the last [`BASELINE_SAMPLES`] samples.
+    recent: VecDeque<Wrench>,
+    /// Samples written so far.
+    written_samples: usize,
+}
+
+impl ContactsMcapWriter {
+    /// Creates `path` (replaced if it exists) with the schemas and the
+    /// channels of the three topics.
+    ///
+    /// # Errors
+    /// A file that cannot be created or written.
+    pub fn create(path: &Path, options: &McapOptions<'_>) -> Result<Self, BagError> {
+        let file = File::create(path).map_err(|e| BagError::io(path, e))?;
+        let write_options = WriteOptions::new()
+            .profile("ros2")
+            .library(concat!("ftloc ", env!("CARGO_PKG_VERSION")))
+            .compression(Some(Compression::Zstd))
+            .compression_threads(0);
+        let mut writer = write_options
+            .create(BufWriter::new(file))
             .map_err(|e| write_error(path, e))?;
-        let mut metadata = BTreeMap::new();
-        metadata.insert("offered_qos_profiles".to_string(), String::new());
-        writer
-            .add_channel(schema_id, topic, "cdr", &metadata)
-            .map_err(|e| write_error(path, e))
-    };
-    let wrench_channel = channel(WRENCH_STAMPED, ContactMarkers::WRENCH_TOPIC)?;
-    let contact_channel = channel(POINT_STAMPED, ContactMarkers::CONTACT_TOPIC)?;
-    let marker_channel = channel(MARKER_ARRAY, ContactMarkers::MARKER_TOPIC)?;
-    let mut out = Out {
-        writer,
-        wrench_channel,
-        contact_channel,
-        marker_channel,
-        sequence: 0,
-        shift_ns: options.start_time_ns.is_none().then_some(0),
-    };
+        let mut channel = |type_name: &str, topic: &str| -> Result<u16, BagError> {
+            let schema = schema_text(type_name).unwrap_or_default();
+            let schema_id = writer
+                .add_schema(type_name, "ros2msg", schema.as_bytes())
+                .map_err(|e| write_error(path, e))?;
+            let mut metadata = BTreeMap::new();
+            metadata.insert("offered_qos_profiles".to_string(), String::new());
+            writer
+                .add_channel(schema_id, topic, "cdr", &metadata)
+                .map_err(|e| write_error(path, e))
+        };
+        let wrench_channel = channel(WRENCH_STAMPED, ContactMarkers::WRENCH_TOPIC)?;
+        let contact_channel = channel(POINT_STAMPED, ContactMarkers::CONTACT_TOPIC)?;
+        let marker_channel = channel(MARKER_ARRAY, ContactMarkers::MARKER_TOPIC)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            frame_id: options.frame_id.to_owned(),
+            start_time_ns: options.start_time_ns,
+            out: Out {
+                writer,
+                wrench_channel,
+                contact_channel,
+                marker_channel,
+                sequence: 0,
+                shift_ns: options.start_time_ns.is_none().then_some(0),
+            },
+            pending: VecDeque::new(),
+            written_contacts: 0,
+            recent: VecDeque::with_capacity(BASELINE_SAMPLES),
+            written_samples: 0,
+        })
+    }
 
-    let mut pending: Vec<PendingContact<'_>> = contacts
-        .iter()
-        .enumerate()
-        .map(|(i, contact)| PendingContact::new(i + 1, contact))
-        .collect();
-    let mut next_out = 0; // first contact not yet written
-    let mut recent: VecDeque<Wrench> = VecDeque::with_capacity(BASELINE_SAMPLES);
+    /// Adds a contact found in the samples, in its place by `t_start`
+    /// (after those with the same start). Every sample from its `t_start`
+    /// on must still be to write.
+    pub fn add_contact(&mut self, contact: ContactJson) {
+        let at = self.pending.partition_point(|p| p.contact.t_start <= contact.t_start);
+        self.pending.insert(at, PendingContact::new(0, Cow::Owned(contact)));
+    }
 
-    for (i, sample) in samples.into_iter().enumerate() {
-        let sample: &Sample = sample.borrow();
+    /// Adds a contact after the others, whatever its time (the caller
+    /// gives them in time order).
+    fn queue_contact(&mut self, contact: ContactJson) {
+        self.pending.push_back(PendingContact::new(0, Cow::Owned(contact)));
+    }
+
+    /// Writes one wrench sample (in time order), after the contacts whose
+    /// event ended before it.
+    ///
+    /// # Errors
+    /// A time out of range, a contact that is not finite, a failed write.
+    pub fn write_sample(&mut self, sample: &Sample) -> Result<(), BagError> {
+        let i = self.written_samples;
+        self.written_samples += 1;
         let t = sample.time_secs;
-        if out.shift_ns.is_none()
-            && let Some(start) = options.start_time_ns
+        if self.out.shift_ns.is_none()
+            && let Some(start) = self.start_time_ns
         {
             let first = Time::from_secs(t)
-                .ok_or_else(|| write_error(path, format!("sample {i}: time {t} s is out of range")))?;
-            out.shift_ns = Some(start - first.to_nanos());
+                .ok_or_else(|| write_error(&self.path, format!("sample {i}: time {t} s is out of range")))?;
+            self.out.shift_ns = Some(start - first.to_nanos());
         }
         // Contacts whose event ended before this sample are complete.
-        while next_out < pending.len() && pending[next_out].contact.t_end < t {
-            flush_contact(&mut out, path, &pending[next_out], frame_id)?;
-            next_out += 1;
+        while self.pending.front().is_some_and(|p| p.contact.t_end < t) {
+            self.flush_next()?;
         }
-        for p in pending[next_out..]
+        for p in self
+            .pending
             .iter_mut()
             .take_while(|p| p.contact.t_start <= t)
             .filter(|p| t <= p.contact.t_end)
         {
-            p.feed(sample, &recent);
+            p.feed(sample, &self.recent);
         }
-        if recent.len() == BASELINE_SAMPLES {
-            recent.pop_front();
+        if self.recent.len() == BASELINE_SAMPLES {
+            self.recent.pop_front();
         }
-        recent.push_back(sample.wrench);
-        let (stamp, log_time) = times(path, t, out.shift_ns.unwrap_or(0), &format!("sample {i}"))?;
+        self.recent.push_back(sample.wrench);
+        let path = self.path.as_path();
+        let (stamp, log_time) = times(path, t, self.out.shift_ns.unwrap_or(0), &format!("sample {i}"))?;
         let force: [f64; 3] = sample.wrench.force.into();
         let torque: [f64; 3] = sample.wrench.torque.into();
         let message = WrenchStamped {
-            header: Header { stamp, frame_id },
+            header: Header {
+                stamp,
+                frame_id: &self.frame_id,
+            },
             force,
             torque,
         };
         let data = message.encode(CdrWriter::new(Encapsulation::CDR_LE));
-        out.write(path, out.wrench_channel, log_time, &data)?;
+        self.out.write(path, self.out.wrench_channel, log_time, &data)
     }
-    for p in &pending[next_out..] {
-        flush_contact(&mut out, path, p, frame_id)?;
+
+    /// Writes the first pending contact (numbered after those written).
+    fn flush_next(&mut self) -> Result<(), BagError> {
+        if let Some(mut p) = self.pending.pop_front() {
+            self.written_contacts += 1;
+            p.index = self.written_contacts;
+            flush_contact(&mut self.out, &self.path, &p, &self.frame_id)?;
+        }
+        Ok(())
     }
-    out.writer.finish().map_err(|e| write_error(path, e))?;
-    Ok(())
+
+    /// Writes the contacts left and ends the file.
+    ///
+    /// # Errors
+    /// A contact that is not finite, a failed write.
+    pub fn finish(mut self) -> Result<(), BagError> {
+        while !self.pending.is_empty() {
+            self.flush_next()?;
+        }
+        self.out.writer.finish().map_err(|e| write_error(&self.path, e))?;
+        Ok(())
+    }
 }
 
 #[cfg(test)]
