@@ -122,6 +122,17 @@ fn the_json_frame_is_the_bags_frame_id_when_all_messages_share_it() {
             .iter()
             .all(|w| w["frame_id"] == "ft_sensor_link")
     );
+    // Mixed frame ids: the pass wrote the first messages' frame, so the
+    // MCAP is written again in the JSON's frame.
+    let mixed_mcap = dir.path().join("mixed.mcap");
+    assert_eq!(
+        json_of(&locate(&mixed, &["--out", mixed_mcap.to_str().unwrap()]))["frame"],
+        "sensor"
+    );
+    let seen = verify_mcap(&mixed_mcap);
+    let wrenches = seen["wrenches"].as_array().unwrap();
+    assert!(!wrenches.is_empty());
+    assert!(wrenches.iter().all(|w| w["frame_id"] == "sensor"), "{seen}");
 }
 
 #[test]
