@@ -22,7 +22,7 @@ fn tool() -> Payload {
         mass_kg: 1.4,
         com_m: Vector3::new(0.01, -0.006, 0.08),
         force_bias_n: Vector3::new(0.4, -0.3, 0.6),
-        torque_bias_nm: Vector3::new(0.02, -0.01, 0.015),
+        torque_bias_n_m: Vector3::new(0.02, -0.01, 0.015),
         gravity_world: STANDARD_GRAVITY_WORLD,
         inertia_kgm2: Some(Matrix3::new(6e-3, 2e-4, -3e-4, 2e-4, 7e-3, 1e-4, -3e-4, 1e-4, 3e-3)),
     }
@@ -120,7 +120,7 @@ fn the_payload_model_is_newton_euler() {
         let torque_about_com_world = -dh;
         let f = r.inverse_transform_vector(&f_world);
         let tau_com = r.inverse_transform_vector(&torque_about_com_world);
-        let expected = Wrench::new(p.force_bias_n + f, p.torque_bias_nm + tau_com + p.com_m.cross(&f));
+        let expected = Wrench::new(p.force_bias_n + f, p.torque_bias_n_m + tau_com + p.com_m.cross(&f));
         let model = p.inertial_wrench(&motion.kinematics(t));
         assert!(
             (model.to_vector() - expected.to_vector()).norm() < 1e-4,

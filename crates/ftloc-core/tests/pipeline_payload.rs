@@ -15,7 +15,7 @@ fn payload() -> Payload {
         mass_kg: 0.85,
         com_m: Vector3::new(0.004, -0.003, 0.065),
         force_bias_n: Vector3::new(0.1, -0.2, 0.3),
-        torque_bias_nm: Vector3::new(0.01, 0.0, -0.02),
+        torque_bias_n_m: Vector3::new(0.01, 0.0, -0.02),
         gravity_world: STANDARD_GRAVITY_WORLD,
         inertia_kgm2: None,
     }
@@ -93,19 +93,19 @@ fn calibration_recovers_the_payload_from_noisy_static_poses() {
         // the order of the noise of a pose mean (σ/√samples).
         for i in 0..3 {
             let ef = (got.force_bias_n[i] - truth.force_bias_n[i]).abs();
-            let et = (got.torque_bias_nm[i] - truth.torque_bias_nm[i]).abs();
+            let et = (got.torque_bias_n_m[i] - truth.torque_bias_n_m[i]).abs();
             assert!(
                 ef < 4.0 * fit.std_force_bias_n[i],
                 "force bias {i}: {ef} vs {}",
                 fit.std_force_bias_n[i]
             );
             assert!(
-                et < 4.0 * fit.std_torque_bias_nm[i],
+                et < 4.0 * fit.std_torque_bias_n_m[i],
                 "torque bias {i}: {et} vs {}",
-                fit.std_torque_bias_nm[i]
+                fit.std_torque_bias_n_m[i]
             );
             assert!(fit.std_force_bias_n[i] < sensor.force_std_n);
-            assert!(fit.std_torque_bias_nm[i] < sensor.torque_std_nm);
+            assert!(fit.std_torque_bias_n_m[i] < sensor.torque_std_nm);
         }
         assert!((got.mass_kg - truth.mass_kg).abs() < 4.0 * fit.std_mass_kg);
         // Residuals: the noise of a pose mean.
@@ -197,7 +197,7 @@ fn compensation_is_the_reading_minus_the_gravity_wrench() {
     let w = p.wrench_in_sensor(&UnitQuaternion::identity());
     let weight = Vector3::new(0.0, 0.0, -9.80665 * 0.85);
     assert!((w.force - (p.force_bias_n + weight)).norm() < 1e-12);
-    assert!((w.torque - (p.torque_bias_nm + p.com_m.cross(&weight))).norm() < 1e-12);
+    assert!((w.torque - (p.torque_bias_n_m + p.com_m.cross(&weight))).norm() < 1e-12);
     // Upside down: the weight reverses in the sensor frame.
     let flipped = p.wrench_in_sensor(&UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0));
     assert!((flipped.force - (p.force_bias_n - weight)).norm() < 1e-12);

@@ -48,7 +48,8 @@ pub struct PayloadJson {
     /// Force reading with no load (N, sensor frame).
     pub force_bias_n: Option<[f64; 3]>,
     /// Torque reading with no load (N·m, sensor frame).
-    pub torque_bias_nm: Option<[f64; 3]>,
+    #[serde(rename = "torque_bias_nm")]
+    pub torque_bias_n_m: Option<[f64; 3]>,
     /// Gravity in the world frame (m/s²); default `[0, 0, -9.80665]`.
     #[serde(default = "standard_gravity")]
     pub gravity_world: [f64; 3],
@@ -75,7 +76,7 @@ impl From<&Payload> for PayloadJson {
             mass_kg: Some(p.mass_kg),
             com_m: Some(p.com_m.into()),
             force_bias_n: Some(p.force_bias_n.into()),
-            torque_bias_nm: Some(p.torque_bias_nm.into()),
+            torque_bias_n_m: Some(p.torque_bias_n_m.into()),
             gravity_world: p.gravity_world.into(),
             inertia_kgm2: p.inertia_kgm2.as_ref().map(rows),
         }
@@ -90,7 +91,7 @@ impl PayloadJson {
             mass_kg: self.mass_kg.ok_or("mass_kg")?,
             com_m: Vector3::from(self.com_m.ok_or("com_m")?),
             force_bias_n: Vector3::from(self.force_bias_n.ok_or("force_bias_n")?),
-            torque_bias_nm: Vector3::from(self.torque_bias_nm.ok_or("torque_bias_nm")?),
+            torque_bias_n_m: Vector3::from(self.torque_bias_n_m.ok_or("torque_bias_nm")?),
             gravity_world: Vector3::from(self.gravity_world),
             inertia_kgm2: self
                 .inertia_kgm2
@@ -110,7 +111,8 @@ pub struct FitJson {
     /// RMS force residual per axis (N).
     pub residual_rms_force_n: f64,
     /// RMS torque residual per axis (N·m).
-    pub residual_rms_torque_nm: f64,
+    #[serde(rename = "residual_rms_torque_nm")]
+    pub residual_rms_torque_n_m: f64,
     /// One-sigma uncertainty of the mass (kg).
     pub std_mass_kg: f64,
     /// One-sigma uncertainty of the centre of mass (m); null when the mass
@@ -119,7 +121,8 @@ pub struct FitJson {
     /// One-sigma uncertainty of the force bias (N).
     pub std_force_bias_n: [f64; 3],
     /// One-sigma uncertainty of the torque bias (N·m).
-    pub std_torque_bias_nm: [f64; 3],
+    #[serde(rename = "std_torque_bias_nm")]
+    pub std_torque_bias_n_m: [f64; 3],
     /// RMS spread of the gravity directions (fraction of |g|) along their
     /// second principal direction.
     pub gravity_spread: f64,
@@ -136,11 +139,11 @@ impl From<&PayloadFit> for FitJson {
             poses: fit.poses,
             condition_number: fit.condition_number,
             residual_rms_force_n: fit.residual_rms_force_n,
-            residual_rms_torque_nm: fit.residual_rms_torque_nm,
+            residual_rms_torque_n_m: fit.residual_rms_torque_n_m,
             std_mass_kg: fit.std_mass_kg,
             std_com_m: finite3(&fit.std_com_m),
             std_force_bias_n: fit.std_force_bias_n.into(),
-            std_torque_bias_nm: fit.std_torque_bias_nm.into(),
+            std_torque_bias_n_m: fit.std_torque_bias_n_m.into(),
             gravity_spread: fit.gravity_spread,
         }
     }
@@ -214,7 +217,8 @@ pub struct MotionFitJson {
     /// RMS force residual per axis (N).
     pub residual_rms_force_n: f64,
     /// RMS torque residual per axis (N·m).
-    pub residual_rms_torque_nm: f64,
+    #[serde(rename = "residual_rms_torque_nm")]
+    pub residual_rms_torque_n_m: f64,
     /// One-sigma uncertainty of the mass (kg); null when not identified.
     pub std_mass_kg: Option<f64>,
     /// Of the centre of mass (m).
@@ -224,7 +228,8 @@ pub struct MotionFitJson {
     /// Of the force bias (N).
     pub std_force_bias_n: Option<[f64; 3]>,
     /// Of the torque bias (N·m).
-    pub std_torque_bias_nm: Option<[f64; 3]>,
+    #[serde(rename = "std_torque_bias_nm")]
+    pub std_torque_bias_n_m: Option<[f64; 3]>,
     /// The parameters the motion did not determine (null in the payload).
     pub not_identified: Vec<NotIdentifiedJson>,
     /// How much the motion excites the model.
@@ -259,7 +264,7 @@ impl MotionCalibrationJson {
             payload.force_bias_n = None;
         }
         if missing(Group::TorqueBias) {
-            payload.torque_bias_nm = None;
+            payload.torque_bias_n_m = None;
         }
         let std3 = |g: Group, v: &Vector3<f64>| if missing(g) { None } else { finite3(v) };
         Self {
@@ -270,12 +275,12 @@ impl MotionCalibrationJson {
                 samples: fit.samples,
                 condition_number: fit.condition_number,
                 residual_rms_force_n: fit.residual_rms_force_n,
-                residual_rms_torque_nm: fit.residual_rms_torque_nm,
+                residual_rms_torque_n_m: fit.residual_rms_torque_n_m,
                 std_mass_kg: (!missing(Group::Mass)).then_some(fit.std_mass_kg),
                 std_com_m: std3(Group::CentreOfMass, &fit.std_com_m),
                 std_inertia_kgm2: fit.std_inertia_kgm2.as_ref().map(rows),
                 std_force_bias_n: std3(Group::ForceBias, &fit.std_force_bias_n),
-                std_torque_bias_nm: std3(Group::TorqueBias, &fit.std_torque_bias_nm),
+                std_torque_bias_n_m: std3(Group::TorqueBias, &fit.std_torque_bias_n_m),
                 not_identified: fit
                     .not_identified
                     .iter()
@@ -369,7 +374,7 @@ mod tests {
         let p = parse_payload("p.json", FULL).unwrap();
         assert_eq!(p.mass_kg, 0.85);
         assert_eq!(p.com_m, Vector3::new(0.004, -0.003, 0.065));
-        assert_eq!(p.torque_bias_nm, Vector3::new(0.01, 0.0, -0.02));
+        assert_eq!(p.torque_bias_n_m, Vector3::new(0.01, 0.0, -0.02));
         assert_eq!(p.gravity_world, Vector3::new(0.0, 0.0, -9.81));
     }
 

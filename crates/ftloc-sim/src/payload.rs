@@ -148,7 +148,8 @@ pub struct PayloadJson {
     /// Force bias of the sensor (N) at `t = 0`.
     pub force_bias_n: [f64; 3],
     /// Torque bias of the sensor (N·m) at `t = 0`.
-    pub torque_bias_nm: [f64; 3],
+    #[serde(rename = "torque_bias_nm")]
+    pub torque_bias_n_m: [f64; 3],
     /// Gravity in the world frame (m/s²).
     pub gravity_world: [f64; 3],
     /// Inertia tensor about the centre of mass, sensor axes (kg·m²), rows.

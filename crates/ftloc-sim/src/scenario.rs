@@ -136,7 +136,7 @@ pub enum SpikeShape {
         /// Size range `[low, high]` on a force axis (N).
         force_n: [f64; 2],
         /// Size range `[low, high]` on a torque axis (N·m).
-        torque_nm: [f64; 2],
+        torque_n_m: [f64; 2],
     },
 }
 
@@ -383,8 +383,8 @@ impl Scenario {
         if !(0.0..0.5).contains(&f.drop_probability) {
             return Err(bad("drop_probability", f.drop_probability, "must be in [0, 0.5)"));
         }
-        if let SpikeShape::OneAxis { force_n, torque_nm } = f.spike_shape {
-            for [low, high] in [force_n, torque_nm] {
+        if let SpikeShape::OneAxis { force_n, torque_n_m } = f.spike_shape {
+            for [low, high] in [force_n, torque_n_m] {
                 if !(low.is_finite() && high.is_finite() && 0.0 <= low && low <= high) {
                     return Err(bad(
                         "spike_shape",

@@ -47,7 +47,8 @@ pub struct SensorModel {
     /// One-sigma white noise per force axis (N).
     pub force_noise_std_n: Vector3<f64>,
     /// One-sigma white noise per torque axis (N·m).
-    pub torque_noise_std_nm: Vector3<f64>,
+    #[serde(rename = "torque_noise_std_nm")]
+    pub torque_noise_std_n_m: Vector3<f64>,
     /// Output counts per newton (the quantisation step is its inverse); 0 for none.
     pub counts_per_force: f64,
     /// Output counts per newton-metre; 0 for none.
@@ -55,14 +56,16 @@ pub struct SensorModel {
     /// Calibrated range per force axis (N): values saturate at `±range`.
     pub force_range_n: Vector3<f64>,
     /// Calibrated range per torque axis (N·m).
-    pub torque_range_nm: Vector3<f64>,
+    #[serde(rename = "torque_range_nm")]
+    pub torque_range_n_m: Vector3<f64>,
     /// Largest off-diagonal cross-talk coefficient (fraction, e.g. 0.001);
     /// each coefficient is drawn uniformly in `±cross_talk` per run.
     pub cross_talk: f64,
     /// One-sigma spread of the constant force bias drawn per run (N); 0 for none.
     pub bias_force_std_n: f64,
     /// One-sigma spread of the constant torque bias drawn per run (N·m).
-    pub bias_torque_std_nm: f64,
+    #[serde(rename = "bias_torque_std_nm")]
+    pub bias_torque_std_n_m: f64,
     /// Largest drift rate per force axis (N/s), drawn uniformly in `±` per run.
     pub drift_force_n_per_s: f64,
     /// Largest drift rate per torque axis (N·m/s).
@@ -118,14 +121,14 @@ impl SensorModel {
                     description: "Robotiq FT 300 (Modbus stream, 100 Hz, F*100 and M*1000 as 16-bit integers)".into(),
                     rate_hz: 100.0,
                     force_noise_std_n: Vector3::repeat(force_std),
-                    torque_noise_std_nm: torque_std,
+                    torque_noise_std_n_m: torque_std,
                     counts_per_force: 100.0,
                     counts_per_torque: 1000.0,
                     force_range_n: Vector3::repeat(300.0),
-                    torque_range_nm: Vector3::repeat(30.0),
+                    torque_range_n_m: Vector3::repeat(30.0),
                     cross_talk: 0.001,
                     bias_force_std_n: 0.01 * 300.0,
-                    bias_torque_std_nm: 0.01 * 30.0,
+                    bias_torque_std_n_m: 0.01 * 30.0,
                     drift_force_n_per_s: 0.05 * force_std,
                     drift_torque_nm_per_s: 0.05 * torque_std.x,
                     low_pass_hz: None,
@@ -146,7 +149,7 @@ impl SensorModel {
         name: &str,
         description: &str,
         force_range_n: Vector3<f64>,
-        torque_range_nm: f64,
+        torque_range_n_m: f64,
         force_std_n: f64,
         torque_std_nm: f64,
     ) -> Self {
@@ -155,15 +158,15 @@ impl SensorModel {
             description: description.into(),
             rate_hz: 1000.0,
             force_noise_std_n: Vector3::repeat(force_std_n),
-            torque_noise_std_nm: Vector3::repeat(torque_std_nm),
+            torque_noise_std_n_m: Vector3::repeat(torque_std_nm),
             counts_per_force: 1_000_000.0,
             counts_per_torque: 1_000_000.0,
             force_range_n,
-            torque_range_nm: Vector3::repeat(torque_range_nm),
+            torque_range_n_m: Vector3::repeat(torque_range_n_m),
             cross_talk: 0.001,
             // 1 % of the x range: the offset of an unloaded, un-tared sensor.
             bias_force_std_n: 0.01 * force_range_n.x,
-            bias_torque_std_nm: 0.01 * torque_range_nm,
+            bias_torque_std_n_m: 0.01 * torque_range_n_m,
             // 5 % of the noise per second: a slow thermal drift.
             drift_force_n_per_s: 0.05 * force_std_n,
             drift_torque_nm_per_s: 0.05 * torque_std_nm,
@@ -177,7 +180,7 @@ impl SensorModel {
     pub fn ideal_calibration(mut self) -> Self {
         self.cross_talk = 0.0;
         self.bias_force_std_n = 0.0;
-        self.bias_torque_std_nm = 0.0;
+        self.bias_torque_std_n_m = 0.0;
         self.drift_force_n_per_s = 0.0;
         self.drift_torque_nm_per_s = 0.0;
         self
@@ -195,21 +198,21 @@ impl SensorModel {
             return bad("rate_hz", self.rate_hz.to_string(), RATE_REASON);
         }
         let positive = |v: &Vector3<f64>| v.iter().all(|x| x.is_finite() && *x > 0.0);
-        if !positive(&self.force_noise_std_n) || !positive(&self.torque_noise_std_nm) {
+        if !positive(&self.force_noise_std_n) || !positive(&self.torque_noise_std_n_m) {
             return bad(
                 "noise_std",
-                format!("{:?} / {:?}", self.force_noise_std_n, self.torque_noise_std_nm),
+                format!("{:?} / {:?}", self.force_noise_std_n, self.torque_noise_std_n_m),
                 "noise standard deviations must be finite and > 0",
             );
         }
-        if !positive(&self.force_range_n) || !positive(&self.torque_range_nm) {
+        if !positive(&self.force_range_n) || !positive(&self.torque_range_n_m) {
             return bad("range", String::new(), "ranges must be finite and > 0");
         }
         for (field, v) in [
             ("counts_per_force", self.counts_per_force),
             ("counts_per_torque", self.counts_per_torque),
             ("bias_force_std_n", self.bias_force_std_n),
-            ("bias_torque_std_nm", self.bias_torque_std_nm),
+            ("bias_torque_std_nm", self.bias_torque_std_n_m),
             ("drift_force_n_per_s", self.drift_force_n_per_s),
             ("drift_torque_nm_per_s", self.drift_torque_nm_per_s),
         ] {
@@ -257,7 +260,7 @@ impl SensorModel {
         };
         (
             combine(&self.force_noise_std_n, self.counts_per_force),
-            combine(&self.torque_noise_std_nm, self.counts_per_torque),
+            combine(&self.torque_noise_std_n_m, self.counts_per_torque),
         )
     }
 
@@ -284,7 +287,8 @@ pub struct SensorInstance {
     /// Constant force bias (N).
     pub bias_force_n: Vector3<f64>,
     /// Constant torque bias (N·m).
-    pub bias_torque_nm: Vector3<f64>,
+    #[serde(rename = "bias_torque_nm")]
+    pub bias_torque_n_m: Vector3<f64>,
     /// Force drift rate (N/s).
     pub drift_force_n_per_s: Vector3<f64>,
     /// Torque drift rate (N·m/s).
@@ -320,7 +324,7 @@ impl SensorInstance {
             g
         };
         let bias_force_n = normal3(rng, model.bias_force_std_n);
-        let bias_torque_nm = normal3(rng, model.bias_torque_std_nm);
+        let bias_torque_n_m = normal3(rng, model.bias_torque_std_n_m);
         let drift_force_n_per_s = uniform3(rng, model.drift_force_n_per_s);
         let drift_torque_nm_per_s = uniform3(rng, model.drift_torque_nm_per_s);
         let mut unit_rng = model
@@ -331,7 +335,7 @@ impl SensorInstance {
         let torque_gain = gain(gain_rng);
         Self {
             bias_force_n,
-            bias_torque_nm,
+            bias_torque_n_m,
             drift_force_n_per_s,
             drift_torque_nm_per_s,
             force_gain,

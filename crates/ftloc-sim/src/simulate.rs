@@ -182,9 +182,9 @@ fn draw_spikes(s: &Scenario, seed: u64, duration_secs: f64, n_total: usize) -> V
             s.sensor.force_noise_std_n.x,
             s.sensor.force_noise_std_n.y,
             s.sensor.force_noise_std_n.z,
-            s.sensor.torque_noise_std_nm.x,
-            s.sensor.torque_noise_std_nm.y,
-            s.sensor.torque_noise_std_nm.z,
+            s.sensor.torque_noise_std_n_m.x,
+            s.sensor.torque_noise_std_n_m.y,
+            s.sensor.torque_noise_std_n_m.z,
         );
         while ts < duration_secs {
             let index = (ts * rate).floor() as usize;
@@ -196,10 +196,10 @@ fn draw_spikes(s: &Scenario, seed: u64, duration_secs: f64, n_total: usize) -> V
                         w[a] = sign * s.faults.spike_sigmas * std6[a] * rng.uniform_range(0.5, 1.5);
                     }
                 }
-                SpikeShape::OneAxis { force_n, torque_nm } => {
+                SpikeShape::OneAxis { force_n, torque_n_m } => {
                     let a = ((rng.uniform() * 6.0) as usize).min(5);
                     let sign = if rng.chance(0.5) { 1.0 } else { -1.0 };
-                    let [low, high] = if a < 3 { force_n } else { torque_nm };
+                    let [low, high] = if a < 3 { force_n } else { torque_n_m };
                     w[a] = sign * rng.uniform_range(low, high);
                 }
             }
@@ -407,13 +407,13 @@ fn truth_of(
         orientation_columns: s.output.orientation_columns,
         noise_std: NoiseTruth {
             force_n: arr(&force_std),
-            torque_nm: arr(&torque_std),
+            torque_n_m: arr(&torque_std),
         },
         payload: PayloadJson {
             mass_kg: s.payload.mass_kg,
             com_m: arr(&s.payload.com_m),
             force_bias_n: arr(&instance.bias_force_n),
-            torque_bias_nm: arr(&instance.bias_torque_nm),
+            torque_bias_n_m: arr(&instance.bias_torque_n_m),
             gravity_world: arr(&s.payload.gravity_world),
             inertia_kgm2: Some(rows(&s.payload.inertia_kgm2)),
         },
@@ -627,14 +627,14 @@ impl Simulator {
         let sensor = &self.scenario.sensor;
         let inst = &self.instance;
         let f = inst.force_gain * total.force + inst.bias_force_n + inst.drift_force_n_per_s * t;
-        let m = inst.torque_gain * total.torque + inst.bias_torque_nm + inst.drift_torque_nm_per_s * t;
+        let m = inst.torque_gain * total.torque + inst.bias_torque_n_m + inst.drift_torque_nm_per_s * t;
         let ideal = Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
         let mut noise = Vector6::zeros();
         for a in 0..3 {
             noise[a] = sensor.force_noise_std_n[a] * self.noise_rng.normal();
         }
         for a in 0..3 {
-            noise[a + 3] = sensor.torque_noise_std_nm[a] * self.noise_rng.normal();
+            noise[a + 3] = sensor.torque_noise_std_n_m[a] * self.noise_rng.normal();
         }
         let a = self.lp_a;
         let low_pass = |state: &mut Option<Vector6<f64>>, x: Vector6<f64>| -> Vector6<f64> {
@@ -657,7 +657,7 @@ impl Simulator {
             self.spike_cursor += 1;
         }
         let mut saturated = false;
-        let ranges = [sensor.force_range_n, sensor.torque_range_nm];
+        let ranges = [sensor.force_range_n, sensor.torque_range_n_m];
         let counts = [sensor.counts_per_force, sensor.counts_per_torque];
         for axis in 0..6 {
             let range = ranges[axis / 3][axis % 3];

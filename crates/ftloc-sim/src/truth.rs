@@ -70,7 +70,8 @@ pub struct NoiseTruth {
     /// Force standard deviations (N).
     pub force_n: [f64; 3],
     /// Torque standard deviations (N·m).
-    pub torque_nm: [f64; 3],
+    #[serde(rename = "torque_nm")]
+    pub torque_n_m: [f64; 3],
 }
 
 /// Kinds of [`EventTruth`] that are contacts.

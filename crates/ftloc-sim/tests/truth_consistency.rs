@@ -139,7 +139,7 @@ fn the_sensor_reading_is_gravity_plus_contact_through_the_calibration() {
         let total = c.contact + c.load + c.gravity + c.inertial;
         let f = inst.force_gain * total.force + v(t.payload.force_bias_n) + inst.drift_force_n_per_s * c.time_secs;
         let m =
-            inst.torque_gain * total.torque + v(t.payload.torque_bias_nm) + inst.drift_torque_nm_per_s * c.time_secs;
+            inst.torque_gain * total.torque + v(t.payload.torque_bias_n_m) + inst.drift_torque_nm_per_s * c.time_secs;
         assert_relative_eq!(c.ideal_reading.force, f, epsilon = 1e-12);
         assert_relative_eq!(c.ideal_reading.torque, m, epsilon = 1e-12);
     }

@@ -189,7 +189,7 @@ pub fn settings(args: &CalibrateArgs) -> anyhow::Result<CalibrateSettings> {
         min_samples,
         settle_secs,
         force_tolerance_n: parse_positive(&args.force_tolerance, "--force-tolerance", "a force in N")?,
-        torque_tolerance_nm: parse_positive(&args.torque_tolerance, "--torque-tolerance", "a torque in N*m")?,
+        torque_tolerance_n_m: parse_positive(&args.torque_tolerance, "--torque-tolerance", "a torque in N*m")?,
         ..StaticPoseConfig::default()
     };
 
@@ -362,12 +362,12 @@ fn report(name: &str, json: &CalibrationJson, poses: &[StaticPose]) -> String {
     );
     s += &format!(
         "  torque bias     {} N*m ± {}\n",
-        vec(p.torque_bias_nm, 5),
-        vec(Some(f.std_torque_bias_nm), 5)
+        vec(p.torque_bias_n_m, 5),
+        vec(Some(f.std_torque_bias_n_m), 5)
     );
     s += &format!(
         "  fit             condition number {:.1}, rms residual {:.4} N / {:.5} N*m, gravity spread {:.3}\n",
-        f.condition_number, f.residual_rms_force_n, f.residual_rms_torque_nm, f.gravity_spread
+        f.condition_number, f.residual_rms_force_n, f.residual_rms_torque_n_m, f.gravity_spread
     );
     s += "  poses (t_start..t_end s, samples):";
     for pose in poses {

@@ -504,7 +504,7 @@ fn residual_panel(area: &Area<'_>, plot: &ContactPlot, data: &PlotData, frame: &
     };
     let x = (r.t_start - offset, r.t_end.max(r.t_start + 1e-9) - offset);
     let y_hi = union(
-        plot.residual_nm
+        plot.residual_n_m
             .range(0)
             .map(|(lo, hi)| (lo * 1e3, hi * 1e3))
             .into_iter()
@@ -530,7 +530,7 @@ fn residual_panel(area: &Area<'_>, plot: &ContactPlot, data: &PlotData, frame: &
         .x_labels(10)
         .y_labels(6)
         .draw()?;
-    if plot.residual_nm.bins().is_empty() {
+    if plot.residual_n_m.bins().is_empty() {
         chart.draw_series(std::iter::once(Text::new(
             "no point estimated: no residual",
             (x.0 + 0.05 * (x.1 - x.0), 0.5 * y_hi),
@@ -539,7 +539,7 @@ fn residual_panel(area: &Area<'_>, plot: &ContactPlot, data: &PlotData, frame: &
         return Ok(());
     }
     let (width_px, _) = chart.plotting_area().dim_in_pixel();
-    let mut cols = columns(plot.residual_nm.bins(), 0, (r.t_start, r.t_end), width_px, offset);
+    let mut cols = columns(plot.residual_n_m.bins(), 0, (r.t_start, r.t_end), width_px, offset);
     for c in &mut cols {
         c.lo *= 1e3;
         c.hi *= 1e3;

@@ -174,7 +174,7 @@ pub struct ContactPlot {
     pub lines: Vec<LineOfAction>,
     /// The torque residual `|m - p × f|` (N·m) of every estimated sample at
     /// the estimate; empty when no point was estimated.
-    pub residual_nm: Envelope<1>,
+    pub residual_n_m: Envelope<1>,
     /// Whether the baseline was subtracted before the estimate.
     pub differences: bool,
 }
@@ -314,21 +314,21 @@ impl PlotCollector {
             .step_by(step)
             .filter_map(|s| LineOfAction::from_wrench(&estimated(s)).ok())
             .collect();
-        let mut residual_nm = Envelope::new(CONTACT_MAX_BINS);
+        let mut residual_n_m = Envelope::new(CONTACT_MAX_BINS);
         if let Some(p) = r.estimate.point {
             for s in in_event() {
                 let w = estimated(s);
-                residual_nm.push(s.time_secs, [(w.torque - p.cross(&w.force)).norm()]);
+                residual_n_m.push(s.time_secs, [(w.torque - p.cross(&w.force)).norm()]);
             }
         }
         wrench.shrink_to_fit();
-        residual_nm.shrink_to_fit();
+        residual_n_m.shrink_to_fit();
         ContactPlot {
             result: *r,
             window_secs,
             wrench,
             lines,
-            residual_nm,
+            residual_n_m,
             differences,
         }
     }
@@ -472,7 +472,7 @@ mod tests {
             assert!(span[0].t_first_secs <= c.result.t_start && span.last().unwrap().t_last_secs >= c.result.t_end);
             assert!(!c.lines.is_empty() && c.lines.len() <= MAX_LINES);
             assert_eq!(
-                c.residual_nm.bins().iter().map(|b| b.count).sum::<usize>(),
+                c.residual_n_m.bins().iter().map(|b| b.count).sum::<usize>(),
                 c.result.event_samples
             );
         }

@@ -199,7 +199,7 @@ fn what_was_simulated(s: &mut String, results: &PaperResults) {
         force_std.x,
         torque_std.x,
         c.sensor.bias_force_std_n,
-        c.sensor.bias_torque_std_nm,
+        c.sensor.bias_torque_std_n_m,
         c.sensor.drift_force_n_per_s,
         100.0 * c.sensor.cross_talk
     );
@@ -525,7 +525,7 @@ fn sensors(s: &mut String, results: &PaperResults) {
             format!("{:.0}", r.rate_hz),
             format!("{:.0} mm, {:.0} N", r.probe_length_m * 1e3, r.peak_force_n),
             format!("{:.4}", r.force_noise_n),
-            format!("{:.6}", r.torque_noise_nm),
+            format!("{:.6}", r.torque_noise_n_m),
         ];
         row.extend(LOCALIZERS.iter().map(|m| mm(sm.rms_error_mm[m.index()])));
         row.push(mm(sm.bound_rms_mm));

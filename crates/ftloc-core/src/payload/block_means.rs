@@ -408,7 +408,7 @@ mod tests {
             mass_kg: 1.3,
             com_m: Vector3::new(0.006, -0.004, 0.078),
             force_bias_n: Vector3::new(0.1, -0.2, 0.3),
-            torque_bias_nm: Vector3::new(0.01, 0.0, -0.02),
+            torque_bias_n_m: Vector3::new(0.01, 0.0, -0.02),
             gravity_world: crate::payload::STANDARD_GRAVITY_WORLD,
             inertia_kgm2: Some(Matrix3::new(
                 2.0e-3, 1.0e-4, -5.0e-5, 1.0e-4, 1.6e-3, 2.0e-4, -5.0e-5, 2.0e-4, 2.4e-3,
@@ -427,7 +427,7 @@ mod tests {
             t[4 + i] = io[(r, c)];
         }
         t.fixed_rows_mut::<3>(10).copy_from(&p.force_bias_n);
-        t.fixed_rows_mut::<3>(13).copy_from(&p.torque_bias_nm);
+        t.fixed_rows_mut::<3>(13).copy_from(&p.torque_bias_n_m);
         t
     }
 
@@ -558,6 +558,6 @@ mod tests {
         assert!((got - want).abs().max() < 1e-3 * want.abs().max(), "{got} vs {want}");
         assert!((r.payload.mass_kg - p.mass_kg).abs() < 1e-5, "{}", r.payload.mass_kg);
         assert!((r.payload.com_m - p.com_m).norm() < 1e-6, "{}", r.payload.com_m);
-        assert!((r.payload.torque_bias_nm - p.torque_bias_nm).norm() < 1e-6);
+        assert!((r.payload.torque_bias_n_m - p.torque_bias_n_m).norm() < 1e-6);
     }
 }

@@ -137,7 +137,7 @@ pub struct DynamicFit {
     /// Standard deviations of the force bias (N).
     pub std_force_bias_n: Vector3<f64>,
     /// Standard deviations of the torque bias (N·m).
-    pub std_torque_bias_nm: Vector3<f64>,
+    pub std_torque_bias_n_m: Vector3<f64>,
     /// Condition number of the unit-diagonal normal matrix of the identified
     /// parameters.
     pub condition_number: f64,
@@ -145,7 +145,7 @@ pub struct DynamicFit {
     /// block mean's with [`DynamicCalibration::push_mean`]).
     pub residual_rms_force_n: f64,
     /// RMS torque residual per axis (N·m) of the rows.
-    pub residual_rms_torque_nm: f64,
+    pub residual_rms_torque_n_m: f64,
     /// Readings used.
     pub samples: usize,
     /// The motion's excitation.
@@ -607,7 +607,7 @@ impl DynamicCalibration {
             } else {
                 Vector3::zeros()
             },
-            torque_bias_nm: if has(Group::TorqueBias) {
+            torque_bias_n_m: if has(Group::TorqueBias) {
                 v3(13)
             } else {
                 Vector3::zeros()
@@ -624,10 +624,10 @@ impl DynamicCalibration {
             std_com_m: std_com,
             std_inertia_kgm2: std_inertia,
             std_force_bias_n: s3(10),
-            std_torque_bias_nm: s3(13),
+            std_torque_bias_n_m: s3(13),
             condition_number,
             residual_rms_force_n: (self.residual_sq(&theta).0 / (3.0 * n)).sqrt(),
-            residual_rms_torque_nm: (self.residual_sq(&theta).1 / (3.0 * n)).sqrt(),
+            residual_rms_torque_n_m: (self.residual_sq(&theta).1 / (3.0 * n)).sqrt(),
             samples: self.samples,
             excitation,
         })
@@ -760,7 +760,7 @@ mod tests {
             mass_kg: 1.2,
             com_m: Vector3::new(0.01, -0.005, 0.07),
             force_bias_n: Vector3::new(0.3, -0.2, 0.5),
-            torque_bias_nm: Vector3::new(0.01, 0.02, -0.015),
+            torque_bias_n_m: Vector3::new(0.01, 0.02, -0.015),
             gravity_world: STANDARD_GRAVITY_WORLD,
             inertia_kgm2: Some(Matrix3::new(4e-3, 1e-4, -2e-4, 1e-4, 5e-3, 3e-4, -2e-4, 3e-4, 2e-3)),
         }
@@ -801,7 +801,7 @@ mod tests {
         assert!((q.com_m - p.com_m).norm() < 1e-9);
         assert!((q.inertia_kgm2.unwrap() - p.inertia_kgm2.unwrap()).norm() < 1e-9);
         assert!((q.force_bias_n - p.force_bias_n).norm() < 1e-9);
-        assert!((q.torque_bias_nm - p.torque_bias_nm).norm() < 1e-9);
+        assert!((q.torque_bias_n_m - p.torque_bias_n_m).norm() < 1e-9);
     }
 
     #[test]

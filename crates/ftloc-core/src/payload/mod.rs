@@ -83,7 +83,7 @@ pub struct Payload {
     /// Force reading with no load (N, sensor frame).
     pub force_bias_n: Vector3<f64>,
     /// Torque reading with no load (N·m, sensor frame).
-    pub torque_bias_nm: Vector3<f64>,
+    pub torque_bias_n_m: Vector3<f64>,
     /// Gravity in the world frame (m/s²), default [`STANDARD_GRAVITY_WORLD`].
     pub gravity_world: Vector3<f64>,
     /// Inertia tensor about the centre of mass, sensor axes (kg·m²);
@@ -99,7 +99,7 @@ impl Default for Payload {
             mass_kg: 0.0,
             com_m: Vector3::zeros(),
             force_bias_n: Vector3::zeros(),
-            torque_bias_nm: Vector3::zeros(),
+            torque_bias_n_m: Vector3::zeros(),
             gravity_world: STANDARD_GRAVITY_WORLD,
             inertia_kgm2: None,
         }
@@ -127,7 +127,7 @@ impl Payload {
         }
         ensure_finite(&self.com_m, "payload com_m")?;
         ensure_finite(&self.force_bias_n, "payload force_bias_n")?;
-        ensure_finite(&self.torque_bias_nm, "payload torque_bias_nm")?;
+        ensure_finite(&self.torque_bias_n_m, "payload torque_bias_nm")?;
         ensure_finite(&self.gravity_world, "payload gravity_world")?;
         if let Some(i) = &self.inertia_kgm2 {
             if !i.iter().all(|x| x.is_finite()) {
@@ -172,7 +172,7 @@ impl Payload {
         let c = self.com_m;
         let (w, alpha) = (k.angular_velocity_in_sensor, k.angular_acceleration_in_sensor);
         let load = self.mass_kg * (k.gravito_inertial_in_sensor - alpha.cross(&c) - w.cross(&w.cross(&c)));
-        let mut torque = self.torque_bias_nm + c.cross(&load);
+        let mut torque = self.torque_bias_n_m + c.cross(&load);
         if let Some(i) = &self.inertia_kgm2 {
             torque -= i * alpha + w.cross(&(i * w));
         }

@@ -22,7 +22,7 @@ pub struct PayloadFit {
     /// RMS force residual per axis (N).
     pub residual_rms_force_n: f64,
     /// RMS torque residual per axis (N·m).
-    pub residual_rms_torque_nm: f64,
+    pub residual_rms_torque_n_m: f64,
     /// Standard deviation of the mass (kg).
     pub std_mass_kg: f64,
     /// Standard deviations of the centre of mass (m); infinite when the mass
@@ -31,7 +31,7 @@ pub struct PayloadFit {
     /// Standard deviations of the force bias (N).
     pub std_force_bias_n: Vector3<f64>,
     /// Standard deviations of the torque bias (N·m).
-    pub std_torque_bias_nm: Vector3<f64>,
+    pub std_torque_bias_n_m: Vector3<f64>,
     /// RMS spread of the gravity directions along their second principal
     /// direction (fraction of `|g|`; see [`MIN_GRAVITY_SPREAD`]).
     pub gravity_spread: f64,
@@ -74,7 +74,7 @@ pub struct StaticPoseConfig {
     pub force_tolerance_n: f64,
     /// Largest distance (N·m) of a sample's torque from the stretch's running
     /// mean. Default 0.05 N·m.
-    pub torque_tolerance_nm: f64,
+    pub torque_tolerance_n_m: f64,
 }
 
 impl Default for StaticPoseConfig {
@@ -85,7 +85,7 @@ impl Default for StaticPoseConfig {
             settle_secs: 0.1,
             max_rotation_deg: 0.5,
             force_tolerance_n: 0.5,
-            torque_tolerance_nm: 0.05,
+            torque_tolerance_n_m: 0.05,
         }
     }
 }
@@ -96,7 +96,7 @@ impl StaticPoseConfig {
     pub fn for_noise(noise: &NoiseModel) -> Self {
         Self {
             force_tolerance_n: 6.0 * noise.force_covariance().trace().sqrt(),
-            torque_tolerance_nm: 6.0 * noise.torque_covariance().trace().sqrt(),
+            torque_tolerance_n_m: 6.0 * noise.torque_covariance().trace().sqrt(),
             ..Self::default()
         }
     }
@@ -111,7 +111,7 @@ impl StaticPoseConfig {
             ("settle_secs", self.settle_secs, false),
             ("max_rotation_deg", self.max_rotation_deg, true),
             ("force_tolerance_n", self.force_tolerance_n, true),
-            ("torque_tolerance_nm", self.torque_tolerance_nm, true),
+            ("torque_tolerance_nm", self.torque_tolerance_n_m, true),
         ] {
             if !(v.is_finite() && (v > 0.0 || (!positive && v == 0.0))) {
                 return Err(CoreError::InvalidConfig {
@@ -185,7 +185,7 @@ impl Stretch {
         let d = v - self.mean;
         self.anchor.angle_to(q).to_degrees() <= config.max_rotation_deg
             && d.fixed_rows::<3>(0).norm() <= config.force_tolerance_n
-            && d.fixed_rows::<3>(3).norm() <= config.torque_tolerance_nm
+            && d.fixed_rows::<3>(3).norm() <= config.torque_tolerance_n_m
     }
 
     fn pose(&self, config: &StaticPoseConfig) -> Option<StaticPose> {
@@ -578,7 +578,7 @@ fn payload_fit(
         mass_kg,
         com_m,
         force_bias_n: Vector3::new(force.theta[1], force.theta[2], force.theta[3]),
-        torque_bias_nm: Vector3::new(torque.theta[3], torque.theta[4], torque.theta[5]),
+        torque_bias_n_m: Vector3::new(torque.theta[3], torque.theta[4], torque.theta[5]),
         gravity_world,
         // Static poses do not excite the inertia.
         inertia_kgm2: None,
@@ -590,11 +590,11 @@ fn payload_fit(
         poses: n,
         condition_number: s_max / s_min,
         residual_rms_force_n: (force.rss / (3 * n) as f64).sqrt(),
-        residual_rms_torque_nm: (torque.rss / (3 * n) as f64).sqrt(),
+        residual_rms_torque_n_m: (torque.rss / (3 * n) as f64).sqrt(),
         std_mass_kg: std_mass,
         std_com_m,
         std_force_bias_n: diag(&force.covariance, 1),
-        std_torque_bias_nm: diag(&torque.covariance, 3),
+        std_torque_bias_n_m: diag(&torque.covariance, 3),
         gravity_spread: spread[1],
     }
 }
@@ -610,7 +610,7 @@ mod tests {
             mass_kg: 0.85,
             com_m: Vector3::new(0.004, -0.003, 0.065),
             force_bias_n: Vector3::new(0.1, -0.2, 0.3),
-            torque_bias_nm: Vector3::new(0.01, 0.0, -0.02),
+            torque_bias_n_m: Vector3::new(0.01, 0.0, -0.02),
             gravity_world: STANDARD_GRAVITY_WORLD,
             inertia_kgm2: None,
         }
@@ -637,7 +637,7 @@ mod tests {
         assert_relative_eq!(fit.payload.mass_kg, p.mass_kg, epsilon = 1e-10);
         assert_relative_eq!(fit.payload.com_m, p.com_m, epsilon = 1e-10);
         assert_relative_eq!(fit.payload.force_bias_n, p.force_bias_n, epsilon = 1e-10);
-        assert_relative_eq!(fit.payload.torque_bias_nm, p.torque_bias_nm, epsilon = 1e-10);
+        assert_relative_eq!(fit.payload.torque_bias_n_m, p.torque_bias_n_m, epsilon = 1e-10);
         assert!(fit.condition_number.is_finite() && fit.condition_number >= 1.0);
     }
 

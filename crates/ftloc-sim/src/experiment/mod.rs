@@ -357,7 +357,8 @@ pub struct SensorRow {
     /// Force noise (N).
     pub force_noise_n: f64,
     /// Torque noise (N·m).
-    pub torque_noise_nm: f64,
+    #[serde(rename = "torque_noise_nm")]
+    pub torque_noise_n_m: f64,
     /// The result.
     pub point: SweepPoint,
 }
@@ -798,7 +799,7 @@ fn noise_sweep(config: &ExperimentConfig, ideal: &SensorModel) -> Result<(Sweep,
         |scale, i| {
             let mut sensor = ideal.clone();
             sensor.force_noise_std_n *= scale;
-            sensor.torque_noise_std_nm *= scale;
+            sensor.torque_noise_std_n_m *= scale;
             sweep_setups(config, &format!("noise/{i}"), per, &sensor, |_| {})
         },
         |scale, _| ideal.force_noise_std_n.x * scale,
@@ -834,7 +835,7 @@ fn sensor_rows(config: &ExperimentConfig) -> Result<(Vec<SensorRow>, usize)> {
             probe_length_m: length,
             peak_force_n: force,
             force_noise_n: f.x,
-            torque_noise_nm: m.x,
+            torque_noise_n_m: m.x,
             point: sweep_point(sensor.rate_hz, &outcomes),
         });
     }

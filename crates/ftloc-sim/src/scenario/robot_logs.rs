@@ -39,7 +39,7 @@ pub(super) const WANDER_HZ: f64 = 3.0;
 /// 0.5–2 N·m on a torque axis.
 const ONE_AXIS_SPIKES: SpikeShape = SpikeShape::OneAxis {
     force_n: [10.0, 40.0],
-    torque_nm: [0.5, 2.0],
+    torque_n_m: [0.5, 2.0],
 };
 
 /// The probe of `press` on a Mini45 without cross-talk, 0.5 s of quiet

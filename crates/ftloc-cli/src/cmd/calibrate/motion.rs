@@ -267,12 +267,12 @@ fn report(name: &str, json: &MotionCalibrationJson) -> String {
     );
     s += &format!(
         "  torque bias     {} N*m ± {}\n",
-        three(p.torque_bias_nm, 1.0, 5),
-        three(f.std_torque_bias_nm, 1.0, 5)
+        three(p.torque_bias_n_m, 1.0, 5),
+        three(f.std_torque_bias_n_m, 1.0, 5)
     );
     s += &format!(
         "  fit             condition number {:.1}, rms residual {:.4} N / {:.5} N*m\n",
-        f.condition_number, f.residual_rms_force_n, f.residual_rms_torque_nm
+        f.condition_number, f.residual_rms_force_n, f.residual_rms_torque_n_m
     );
     let e = &f.excitation;
     s += &format!(
