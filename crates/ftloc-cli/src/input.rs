@@ -8,6 +8,7 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use crate::exit::FileError;
+use crate::warning::Warning;
 use ftloc_core::Sample;
 use ftloc_io::csv_log::{CsvLogReader, HeaderSource, describe_delimiter};
 
@@ -272,6 +273,20 @@ impl Input<'_> {
         }
     }
 
+    /// The frame id of the first wrench messages, before the samples are
+    /// read (a bag's, read ahead here: its first sample is kept for the
+    /// pass); `None` for a CSV log or arrays, or when they have none.
+    /// [`Self::frame_id`] at the end says whether all messages share it.
+    pub fn first_frame_id(&mut self) -> Option<String> {
+        match self {
+            Self::Csv(_) | Self::Arrays(_) => None,
+            Self::Bag(b) => {
+                b.samples.look_ahead();
+                b.samples.reader().and_then(|r| r.frame_id()).map(str::to_owned)
+            }
+        }
+    }
+
     /// What the input is, for the provenance of the output; a CSV log's
     /// once it is read to its end or before its first sample (the times of
     /// unstamped messages come from another column, found while reading).
@@ -337,12 +352,20 @@ impl Input<'_> {
         }
     }
 
-    /// The reader's warnings (one line each); a CSV log's once it is read
-    /// to its end.
-    pub fn warnings(&self) -> Vec<String> {
+    /// The reader's warnings, with the CLI's flags in their advice; a CSV
+    /// log's once it is read to its end.
+    pub fn warnings(&self) -> Vec<Warning> {
         match self {
-            Self::Csv(c) => c.reader.reader().map(|r| r.warnings().to_vec()).unwrap_or_default(),
-            Self::Bag(b) => b.samples.reader().map(|r| r.warnings()).unwrap_or_default(),
+            Self::Csv(c) => c
+                .reader
+                .reader()
+                .map(|r| r.warnings().iter().map(Warning::from).collect())
+                .unwrap_or_default(),
+            Self::Bag(b) => b
+                .samples
+                .reader()
+                .map(|r| r.warnings().iter().map(Warning::from).collect())
+                .unwrap_or_default(),
             Self::Arrays(_) => Vec::new(),
         }
     }

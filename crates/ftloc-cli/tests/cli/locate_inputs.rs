@@ -255,6 +255,13 @@ fn last_line_cut_short_by_a_crash() {
         "{warnings}"
     );
     assert!(v["warnings"][0].as_str().unwrap().contains("1502"), "{v:#}");
+    // The same warning as data: its kind, and the text stderr printed.
+    let details = v["warning_details"].as_array().unwrap();
+    assert_eq!(details.len(), v["warnings"].as_array().unwrap().len(), "{v:#}");
+    assert_eq!(details[0]["kind"], "incomplete_last_line", "{v:#}");
+    assert_eq!(details[0]["message"], v["warnings"][0], "{v:#}");
+    let message = details[0]["message"].as_str().unwrap();
+    assert!(warnings.contains(&format!("ftloc: warning: {message}\n")), "{warnings}");
     assert_eq!(v["log"]["samples"], 1500);
 }
 
@@ -268,9 +275,27 @@ fn standard_input() {
     let zst = zstd::encode_all(plain.as_bytes(), 3).unwrap();
     let (v, _) = json(Path::new("-"), &[], Some(&zst));
     assert_press(&v);
-    let run = ftloc(&["--out", "x.mcap"], Path::new("-"), Some(plain.as_bytes()));
-    assert_eq!(run.status, Some(2));
-    assert!(run.stderr.contains("standard input"), "{}", run.stderr);
+    // --out is written during the one pass: from standard input too, the
+    // same bytes as from the file.
+    let d = dir();
+    let path = file(&d, "log.csv", plain.clone());
+    let (from_file, from_stdin) = (d.path().join("file.mcap"), d.path().join("stdin.mcap"));
+    let start = ["--start-time", "2026-01-01T00:00:00Z"];
+    let run = ftloc(
+        &[&["--out", from_file.to_str().unwrap()][..], &start].concat(),
+        &path,
+        None,
+    );
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let run = ftloc(
+        &[&["--out", from_stdin.to_str().unwrap()][..], &start].concat(),
+        Path::new("-"),
+        Some(plain.as_bytes()),
+    );
+    assert_eq!(run.status, Some(0), "{}", run.stderr);
+    let bytes = std::fs::read(&from_file).unwrap();
+    assert!(bytes.len() > 1000);
+    assert_eq!(bytes, std::fs::read(&from_stdin).unwrap());
 }
 
 #[test]
@@ -351,6 +376,7 @@ fn json_says_what_produced_it() {
         assert!((f / 0.02 - 1.0).abs() < 0.25 && (m / 0.002 - 1.0).abs() < 0.25, "{v:#}");
     }
     assert_eq!(v["warnings"], Value::Array(vec![]));
+    assert_eq!(v["warning_details"], Value::Array(vec![]));
     let (v, _) = json(&path, &["--noise-force", "0.02", "--noise-torque", "0.002"], None);
     assert_eq!(v["noise"]["source"], "given");
     assert_eq!(v["noise"]["force_std_n"][1], 0.02);

@@ -23,8 +23,10 @@
 pub mod cdr;
 mod error;
 pub mod msgs;
+mod warning;
 
 pub use error::{BagError, MessageFault, TopicInfo, TopicList};
+pub use warning::{BagWarning, MotionKind, NotUsedReason};
 
 #[cfg(feature = "ros2")]
 mod decoded;
@@ -59,7 +61,8 @@ pub use decoded::{QUATERNION_NORM_TOLERANCE, REORDER_WINDOW, unit_quaternion};
 pub use samples::BagSamples;
 #[cfg(feature = "ros2")]
 pub use writer::{
-    BASELINE_SAMPLES, ContactMarkers, McapOptions, contact_markers, write_contacts_mcap, write_contacts_mcap_with,
+    BASELINE_SAMPLES, ContactMarkers, ContactsMcapWriter, McapOptions, contact_markers, write_contacts_mcap,
+    write_contacts_mcap_with,
 };
 
 use std::path::Path;
@@ -400,7 +403,7 @@ mod imp {
         }
 
         /// Warnings (none).
-        pub fn warnings(&self) -> Vec<String> {
+        pub fn warnings(&self) -> Vec<super::BagWarning> {
             Vec::new()
         }
     }
