@@ -658,4 +658,492 @@ mod tests {
         };
         assert!(c.validate().is_err());
     }
+
+    /// Samples at 1024 Hz (times exact in binary, so no time comparison of
+    /// the rules is a floating-point tie).
+    const RATE: f64 = 1024.0;
+
+    /// The noise of `noise()` in units of its standard deviation: `s` (six
+    /// whitened units) as a wrench offset.
+    fn sigmas(s: [f64; 6]) -> Vector6<f64> {
+        Vector6::new(
+            0.05 * s[0],
+            0.05 * s[1],
+            0.05 * s[2],
+            0.002 * s[3],
+            0.002 * s[4],
+            0.002 * s[5],
+        )
+    }
+
+    fn bias() -> Vector6<f64> {
+        Vector6::new(1.0, -2.0, 3.0, 0.1, 0.0, -0.05)
+    }
+
+    /// Sample `i` of a stream: the bias, `signal` (whitened units), Gaussian noise.
+    fn draw(rng: &mut crate::test_support::Rng, i: usize, signal: Vector6<f64>) -> TimedWrench {
+        // `noise()` is isotropic: independent axes.
+        let z = sigmas(std::array::from_fn(|_| rng.gaussian()));
+        TimedWrench::new(i as f64 / RATE, Wrench::from_vector(&(bias() + signal + z)))
+    }
+
+    /// The documented statistic of a sample against a baseline of `n_b` samples.
+    fn statistic(w: &Wrench, baseline: &Wrench, n_b: f64) -> f64 {
+        let l = noise().covariance().cholesky().unwrap().l();
+        let z = l
+            .solve_lower_triangular(&(w.to_vector() - baseline.to_vector()))
+            .unwrap();
+        (z.norm_squared() / (1.0 + 1.0 / n_b.max(1.0))).sqrt()
+    }
+
+    #[test]
+    fn the_accessors_give_the_settings_and_the_whitening() {
+        let config = EventConfig {
+            onset_sigma: 9.0,
+            end_sigma: 4.0,
+            ..EventConfig::default()
+        };
+        let noise = NoiseModel::isotropic(0.3, 0.01).unwrap();
+        let det = EventDetector::new(config, noise).unwrap();
+        assert_eq!(*det.config(), config);
+        assert_eq!(*det.noise(), noise);
+        let l = det.whitening();
+        let unit = l * noise.covariance() * l.transpose();
+        assert!((unit - Matrix6::identity()).norm() < 1e-12, "{unit}");
+        assert!(!det.in_contact() && !det.in_candidate() && !det.last_was_active());
+        assert_eq!(det.last_time_secs(), f64::NEG_INFINITY);
+        assert_eq!(det.recent(5).count(), 0);
+        assert_eq!(det.newest(5).count(), 0);
+    }
+
+    /// The first samples: the baseline is their plain running mean with that
+    /// many samples behind it, each sample's statistic is the documented one
+    /// against the baseline before it, and the buffer gives the newest
+    /// samples in both orders across its wrap-around. A gross outlier during
+    /// the warm-up starts no event and moves the baseline by at most its
+    /// clipped step.
+    #[test]
+    fn the_first_samples_are_a_running_mean_and_an_outlier_is_clipped() {
+        let config = EventConfig {
+            max_lookback_samples: 16,
+            ..EventConfig::default()
+        };
+        let mut det = EventDetector::new(config, noise()).unwrap();
+        let mut rng = crate::test_support::Rng::new(3);
+        let mut pushed: Vec<TimedWrench> = Vec::new();
+        for i in 0..60 {
+            let s = draw(&mut rng, i, Vector6::zeros());
+            let (before, n_before) = (det.baseline(), det.baseline_samples());
+            assert_eq!(det.push(s), DetectorStatus::Quiet);
+            pushed.push(s);
+            let expected_d = if i == 0 {
+                0.0
+            } else {
+                statistic(&s.wrench, &before, n_before)
+            };
+            assert!((det.last_distance() - expected_d).abs() < 1e-9, "{i}");
+            let mean = pushed.iter().map(|x| x.wrench.to_vector()).sum::<Vector6<f64>>() / pushed.len() as f64;
+            assert!((det.baseline().to_vector() - mean).norm() < 1e-12, "{i}");
+            assert_eq!(det.reference(), det.baseline().to_vector());
+            assert_eq!(det.baseline_samples(), (i + 1) as f64, "{i}");
+            assert_eq!(det.last_time_secs(), s.time_secs);
+            assert!(!det.last_was_active() && !det.in_candidate() && !det.in_contact());
+            let recent: Vec<f64> = det.recent(100).map(|x| x.time_secs).collect();
+            let newest: Vec<f64> = det.newest(100).map(|x| x.time_secs).collect();
+            let held = (i + 1).min(16);
+            let want: Vec<f64> = pushed[i + 1 - held..].iter().map(|x| x.time_secs).collect();
+            assert_eq!(recent, want, "{i}");
+            assert_eq!(newest, want.iter().rev().copied().collect::<Vec<_>>(), "{i}");
+            assert_eq!(det.recent(3).count(), 3.min(i + 1));
+            assert_eq!(det.recent(3).last().unwrap().time_secs, s.time_secs);
+        }
+        // An outlier of 1000 σ as the second sample: the step toward it is
+        // clipped to end_sigma (half of it, the running mean's weight), and
+        // 58 more samples average that down to below the mean's own noise.
+        let mut det = EventDetector::new(config, noise()).unwrap();
+        let mut rng = crate::test_support::Rng::new(4);
+        for i in 0..60 {
+            let signal = if i == 1 {
+                sigmas([1000.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+            } else {
+                Vector6::zeros()
+            };
+            assert_eq!(det.push(draw(&mut rng, i, signal)), DetectorStatus::Quiet, "{i}");
+            assert!(!det.in_candidate());
+            if i == 1 {
+                let moved = statistic(&det.baseline(), &Wrench::from_vector(&bias()), f64::INFINITY);
+                assert!(moved < 0.5 * config.end_sigma * 2f64.sqrt() + 3.0, "{moved}");
+            }
+        }
+        // Noise of the mean of 59 samples: |z|² ~ χ²(6)/59, below 27.9/59 at 0.9999.
+        let off = statistic(&det.baseline(), &Wrench::from_vector(&bias()), f64::INFINITY);
+        assert!(off < (27.9f64 / 59.0).sqrt() + 2.5 / 60.0 * 2.0, "{off}");
+    }
+
+    /// After the running mean, the tracked baseline is an exponential average
+    /// of time constant `baseline_secs`: over seeded streams its error has
+    /// the covariance `Σ / baseline_samples()` (±12 %: 2400 degrees of
+    /// freedom, 4 sd).
+    #[test]
+    fn the_tracked_baseline_has_the_noise_of_its_sample_count() {
+        let config = EventConfig {
+            baseline_secs: 20.0 / RATE,
+            ..EventConfig::default()
+        };
+        let streams = 400;
+        let mut sum_sq = 0.0;
+        let mut counts = Vec::new();
+        let mut rng = crate::test_support::Rng::new(5);
+        for _ in 0..streams {
+            let mut det = EventDetector::new(config, noise()).unwrap();
+            for i in 0..150 {
+                det.push(draw(&mut rng, i, Vector6::zeros()));
+            }
+            let z = statistic(&det.baseline(), &Wrench::from_vector(&bias()), f64::INFINITY);
+            sum_sq += z * z;
+            counts.push(det.baseline_samples());
+        }
+        let n_eff = counts[0];
+        assert!(counts.iter().all(|c| *c == n_eff));
+        assert!(
+            n_eff > 10.0 && n_eff < 150.0,
+            "{n_eff}: neither the running mean nor one sample"
+        );
+        let measured = sum_sq / (6.0 * streams as f64);
+        let ratio = measured * n_eff;
+        assert!((ratio - 1.0).abs() < 0.12, "variance × n_eff = {ratio} (n_eff {n_eff})");
+    }
+
+    /// Pushes `n` samples of `signal(i)` (whitened units) and returns the
+    /// non-quiet statuses by sample index.
+    fn run_signal(
+        det: &mut EventDetector,
+        seed: u64,
+        n: usize,
+        signal: impl Fn(usize) -> f64,
+    ) -> Vec<(usize, DetectorStatus)> {
+        let mut rng = crate::test_support::Rng::new(seed);
+        let mut out = Vec::new();
+        for i in 0..n {
+            let st = det.push(draw(&mut rng, i, sigmas([signal(i), 0.0, 0.0, 0.0, 0.0, 0.0])));
+            if !matches!(st, DetectorStatus::Quiet | DetectorStatus::InContact) {
+                out.push((i, st));
+            }
+        }
+        out
+    }
+
+    /// The first index at or after `from` whose time is `secs` or more after
+    /// sample `at`'s.
+    fn index_after(at: usize, secs: f64) -> usize {
+        (at..).find(|j| (*j as f64 - at as f64) / RATE >= secs).unwrap()
+    }
+
+    /// A press at 40 σ from sample 500 to 599, then a stretch at 8 σ (below
+    /// onset 12, above end 4): the hysteresis keeps the event open through
+    /// it, and it ends at its last sample. An isolated sample at 8 σ after
+    /// the end is no active sample (the pair rule). The onset is confirmed
+    /// at the first sample `min_duration_secs` after the first crossing, the
+    /// end decided `min_quiet_secs` after the last active sample, and after
+    /// the end the baseline is the pre-onset one again.
+    #[test]
+    fn the_end_hysteresis_keeps_a_fading_contact_and_the_pair_rule_ignores_one_sample() {
+        let config = EventConfig {
+            onset_sigma: 12.0,
+            end_sigma: 4.0,
+            ..EventConfig::default()
+        };
+        let mut det = EventDetector::new(config, noise()).unwrap();
+        let signal = |i: usize| match i {
+            500..600 => 40.0,
+            600..800 => 8.0,
+            805 => 8.0,
+            _ => 0.0,
+        };
+        let mut rng = crate::test_support::Rng::new(6);
+        let mut statuses = Vec::new();
+        let mut onset_baseline = None;
+        for i in 0..1100 {
+            let st = det.push(draw(&mut rng, i, sigmas([signal(i), 0.0, 0.0, 0.0, 0.0, 0.0])));
+            let active = det.last_was_active();
+            match i {
+                500..800 => assert!(active, "{i}"),
+                805 => assert!(!active, "{i}: a single sample over end_sigma"),
+                _ => {}
+            }
+            if (500..504).contains(&i) {
+                assert!(det.in_candidate() && !det.in_contact(), "{i}");
+            }
+            if let DetectorStatus::Onset { baseline, lookback, .. } = st {
+                onset_baseline = Some((baseline, det.baseline_samples()));
+                assert_eq!(
+                    lookback,
+                    det.recent(usize::MAX).filter(|x| x.time_secs >= 500.0 / RATE).count()
+                );
+            }
+            if (520..800).contains(&i) {
+                assert!(det.in_contact() && !det.in_candidate(), "{i}");
+            }
+            if let DetectorStatus::End { .. } = st {
+                // Quiet tracking resumes from the pre-onset level.
+                let (baseline, n) = onset_baseline.unwrap();
+                assert_eq!(det.baseline(), baseline);
+                assert_eq!(det.baseline_samples(), n);
+                assert!(!det.in_contact());
+            }
+            if !matches!(st, DetectorStatus::Quiet | DetectorStatus::InContact) {
+                statuses.push((i, st));
+            }
+            // An ignored sample repeats the status.
+            if i == 700 {
+                assert_eq!(
+                    det.push(TimedWrench::new(i as f64 / RATE, Wrench::default())),
+                    DetectorStatus::InContact
+                );
+                let mut bad = Wrench::from_vector(&bias());
+                bad.torque.z = f64::INFINITY;
+                assert_eq!(det.push(TimedWrench::new(700.5 / RATE, bad)), DetectorStatus::InContact);
+                assert_eq!(det.push(TimedWrench::new(f64::NAN, bad)), DetectorStatus::InContact);
+                assert_eq!(det.last_time_secs(), 700.0 / RATE);
+            }
+        }
+        let confirm = index_after(500, config.min_duration_secs);
+        let end = index_after(799, config.min_quiet_secs);
+        assert_eq!(statuses.len(), 2, "{statuses:?}");
+        assert_eq!(statuses[0].0, confirm);
+        match statuses[0].1 {
+            DetectorStatus::Onset { onset_time_secs, .. } => {
+                assert!(
+                    (onset_time_secs - 500.0 / RATE).abs() <= 1.5 / RATE,
+                    "{onset_time_secs}"
+                )
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(
+            statuses[1],
+            (
+                end,
+                DetectorStatus::End {
+                    end_time_secs: 799.0 / RATE
+                }
+            )
+        );
+        assert_eq!(
+            det.push(TimedWrench::new(0.0, Wrench::default())),
+            DetectorStatus::Quiet
+        );
+    }
+
+    /// At the refined onset the event's baseline is the mean of the samples
+    /// in `[t_onset - baseline_secs, t_onset)`, with that many behind it;
+    /// for a second event soon after a first, only those after the first
+    /// one's last active sample.
+    #[test]
+    fn the_onset_baseline_is_the_mean_of_the_window_before_it() {
+        let config = EventConfig::default();
+        let mut det = EventDetector::new(config, noise()).unwrap();
+        let signal = |i: usize| match i {
+            600..700 => 50.0,
+            760..860 => 50.0,
+            _ => 0.0,
+        };
+        let mut rng = crate::test_support::Rng::new(7);
+        let mut onsets = 0;
+        let mut last_end = f64::NEG_INFINITY;
+        for i in 0..1000 {
+            let s = draw(&mut rng, i, sigmas([signal(i), 0.0, 0.0, 0.0, 0.0, 0.0]));
+            match det.push(s) {
+                DetectorStatus::Onset {
+                    onset_time_secs,
+                    baseline,
+                    lookback,
+                } => {
+                    onsets += 1;
+                    let before: Vec<&TimedWrench> = det
+                        .recent(usize::MAX)
+                        .filter(|x| {
+                            x.time_secs < onset_time_secs
+                                && x.time_secs >= onset_time_secs - config.baseline_secs
+                                && x.time_secs > last_end
+                        })
+                        .collect();
+                    assert!(before.len() >= 3, "{}", before.len());
+                    let mean = before.iter().map(|x| x.wrench.to_vector()).sum::<Vector6<f64>>() / before.len() as f64;
+                    assert!((baseline.to_vector() - mean).norm() < 1e-12, "onset {onsets}");
+                    assert_eq!(det.baseline(), baseline);
+                    assert_eq!(det.baseline_samples(), before.len() as f64);
+                    assert_eq!(det.reference(), baseline.to_vector());
+                    let t0 = if onsets == 1 { 600.0 } else { 760.0 } / RATE;
+                    assert!((onset_time_secs - t0).abs() <= 1.5 / RATE, "{onset_time_secs}");
+                    assert_eq!(
+                        lookback,
+                        det.recent(usize::MAX)
+                            .filter(|x| x.time_secs >= onset_time_secs)
+                            .count()
+                    );
+                    if onsets == 1 {
+                        assert_eq!(before.len(), (0.1 * RATE).floor() as usize);
+                    } else {
+                        assert!(before.len() < 70, "{}", before.len());
+                    }
+                }
+                DetectorStatus::End { end_time_secs } => last_end = end_time_secs,
+                _ => {}
+            }
+        }
+        assert_eq!(onsets, 2);
+    }
+
+    /// A slow onset (a ramp over 60 ms to 60 σ): the first crossing is
+    /// late, and the CUSUM refinement puts the onset back near the ramp's
+    /// start (at most 8 samples early, a few late: where the ramp reaches
+    /// the drift of 1 σ).
+    #[test]
+    fn the_onset_of_a_ramp_is_refined_back_to_its_start() {
+        for seed in 0..4 {
+            let mut det = EventDetector::new(EventConfig::default(), noise()).unwrap();
+            let start = 700;
+            let signal = |i: usize| {
+                if (start..start + 200).contains(&i) {
+                    ((i - start) as f64).min(60.0)
+                } else {
+                    0.0
+                }
+            };
+            let ev = run_signal(&mut det, seed, 1200, signal);
+            let DetectorStatus::Onset {
+                onset_time_secs,
+                lookback,
+                ..
+            } = ev[0].1
+            else {
+                panic!("{ev:?}")
+            };
+            let first = onset_time_secs * RATE;
+            assert!(
+                first >= start as f64 - 8.0 && first <= start as f64 + 4.0,
+                "seed {seed}: {first}"
+            );
+            assert_eq!(lookback, ev[0].0 + 1 - first.round() as usize);
+            assert!(matches!(ev[1].1, DetectorStatus::End { .. }) && ev.len() == 2, "{ev:?}");
+        }
+    }
+
+    /// Bursts shorter than `min_duration_secs` are dropped (the detector
+    /// stays quiet and its baseline is untouched by them); one as long is an
+    /// event.
+    #[test]
+    fn bursts_shorter_than_the_minimum_duration_are_dropped() {
+        let config = EventConfig::default();
+        let short = index_after(0, config.min_duration_secs); // samples to confirm
+        let mut det = EventDetector::new(config, noise()).unwrap();
+        let ev = run_signal(&mut det, 8, 1000, |i| {
+            if (500..500 + short).contains(&i) { 30.0 } else { 0.0 }
+        });
+        assert!(ev.is_empty(), "{ev:?}");
+        let off = statistic(&det.baseline(), &Wrench::from_vector(&bias()), f64::INFINITY);
+        assert!(off < 1.0, "{off}");
+        let mut det = EventDetector::new(config, noise()).unwrap();
+        let ev = run_signal(&mut det, 8, 1000, |i| {
+            if (500..501 + short).contains(&i) { 30.0 } else { 0.0 }
+        });
+        assert_eq!(ev.len(), 2, "{ev:?}");
+        assert_eq!(ev[0].0, 500 + short);
+        assert_eq!(
+            ev[1].1,
+            DetectorStatus::End {
+                end_time_secs: (500 + short) as f64 / RATE
+            }
+        );
+    }
+
+    /// `reset` gives a detector that behaves as a new one (from the middle of
+    /// a contact, with earlier times); `rebase` ends a contact silently and
+    /// measures from the new level; `set_reference` replaces the level of an
+    /// event (the end test then uses it) and is ignored while quiet.
+    #[test]
+    fn reset_rebase_and_set_reference_change_the_level_as_documented() {
+        let press = |i: usize| if (500..900).contains(&i) { 40.0 } else { 0.0 };
+        let mut det = EventDetector::new(EventConfig::default(), noise()).unwrap();
+        run_signal(&mut det, 9, 700, press);
+        assert!(det.in_contact());
+        det.reset();
+        assert!(!det.in_contact() && det.recent(10).count() == 0);
+        assert_eq!(det.last_time_secs(), f64::NEG_INFINITY);
+        assert_eq!(det.baseline_samples(), 0.0);
+        let mut fresh = EventDetector::new(EventConfig::default(), noise()).unwrap();
+        assert_eq!(
+            run_signal(&mut det, 10, 1200, press),
+            run_signal(&mut fresh, 10, 1200, press)
+        );
+
+        // Rebase in contact to the contact's level: no end, and the samples
+        // at that level are quiet; a press on top is measured against it.
+        let mut det = EventDetector::new(EventConfig::default(), noise()).unwrap();
+        run_signal(&mut det, 11, 700, press);
+        let level = Wrench::from_vector(&(bias() + sigmas([40.0, 0.0, 0.0, 0.0, 0.0, 0.0])));
+        det.rebase(&level, 50.0, 699.0 / RATE);
+        assert!(!det.in_contact() && !det.last_was_active());
+        assert_eq!(det.baseline(), level);
+        assert_eq!(det.baseline_samples(), 50.0);
+        let mut rng = crate::test_support::Rng::new(12);
+        for i in 700..1000 {
+            let extra = if i >= 900 { 40.0 } else { 0.0 };
+            let st = det.push(draw(&mut rng, i, sigmas([40.0 + extra, 0.0, 0.0, 0.0, 0.0, 0.0])));
+            if i < 900 {
+                assert_eq!(st, DetectorStatus::Quiet, "{i}");
+            }
+            if let DetectorStatus::Onset {
+                onset_time_secs,
+                baseline,
+                ..
+            } = st
+            {
+                assert!((onset_time_secs * RATE - 900.0).abs() <= 1.5, "{onset_time_secs}");
+                assert!(statistic(&baseline, &level, f64::INFINITY) < 1.0);
+            }
+        }
+        assert!(det.in_contact());
+        // set_reference to the contact's own level: the contact ends.
+        let top = Wrench::from_vector(&(bias() + sigmas([80.0, 0.0, 0.0, 0.0, 0.0, 0.0])));
+        det.set_reference(&top, 30.0);
+        assert_eq!(det.baseline(), top);
+        assert_eq!(det.baseline_samples(), 30.0);
+        let mut ended = None;
+        for i in 1000..1100 {
+            if let DetectorStatus::End { end_time_secs } =
+                det.push(draw(&mut rng, i, sigmas([80.0, 0.0, 0.0, 0.0, 0.0, 0.0])))
+            {
+                ended = Some(end_time_secs);
+                break;
+            }
+        }
+        assert!(ended.is_some_and(|t| t < 1001.0 / RATE), "{ended:?}");
+        assert_eq!(det.baseline(), top);
+        // Quiet: ignored.
+        det.set_reference(&level, 7.0);
+        assert_eq!(det.baseline(), top);
+        assert_eq!(det.baseline_samples(), 30.0);
+
+        // Right after a rebase there are fewer than 3 samples for a window
+        // baseline: the onset is measured against the rebased level.
+        let mut det = EventDetector::new(EventConfig::default(), noise()).unwrap();
+        run_signal(&mut det, 13, 300, |_| 0.0);
+        let level = Wrench::from_vector(&bias());
+        det.rebase(&level, 77.0, 299.5 / RATE);
+        let ev = run_signal(&mut det, 14, 400, |i| if i >= 300 { 40.0 } else { 0.0 });
+        match ev[0].1 {
+            DetectorStatus::Onset {
+                onset_time_secs,
+                baseline,
+                ..
+            } => {
+                assert_eq!(onset_time_secs, 300.0 / RATE);
+                assert_eq!(baseline, level);
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(det.baseline_samples(), 77.0);
+    }
 }

@@ -355,4 +355,229 @@ mod tests {
         assert_eq!(ring.len(), 45);
         assert!(ring.level(0.44, 0.2, &sigma).is_none());
     }
+
+    fn level_at(time_secs: f64, effective_samples: f64, fx: f64) -> Level {
+        Level {
+            wrench: Wrench::new(nalgebra::Vector3::new(fx, 0.0, 0.0), nalgebra::Vector3::zeros()),
+            samples: effective_samples.ceil() as usize,
+            effective_samples,
+            time_secs,
+            start_secs: time_secs - 0.1,
+            end_secs: time_secs + 0.1,
+        }
+    }
+
+    /// The interpolation weight and baseline of every kind of model: both
+    /// levels (inside, before, after, and at equal times), one, none.
+    #[test]
+    fn the_baseline_interpolates_between_its_levels_and_is_constant_outside() {
+        let (b, a) = (level_at(1.0, 10.0, 2.0), level_at(3.0, 30.0, 6.0));
+        let both = BaselineModel {
+            before: Some(b),
+            after: Some(a),
+        };
+        for (t, alpha) in [
+            (0.0, 0.0),
+            (1.0, 0.0),
+            (1.5, 0.25),
+            (2.0, 0.5),
+            (2.5, 0.75),
+            (3.0, 1.0),
+            (9.0, 1.0),
+        ] {
+            assert!((both.after_weight(t) - alpha).abs() < 1e-15, "{t}");
+            assert!((both.at(t).force.x - (2.0 + 4.0 * alpha)).abs() < 1e-12, "{t}");
+        }
+        // Levels at one time: the midpoint.
+        let same = BaselineModel {
+            before: Some(b),
+            after: Some(level_at(1.0, 30.0, 6.0)),
+        };
+        assert_eq!(same.after_weight(7.0), 0.5);
+        assert!((same.at(7.0).force.x - 4.0).abs() < 1e-12);
+        let before = BaselineModel {
+            before: Some(b),
+            after: None,
+        };
+        let after = BaselineModel {
+            before: None,
+            after: Some(a),
+        };
+        for t in [0.0, 2.0, 5.0] {
+            assert_eq!(before.after_weight(t), 0.0);
+            assert_eq!(after.after_weight(t), 1.0);
+            assert_eq!(before.at(t).force.x, 2.0);
+            assert_eq!(after.at(t).force.x, 6.0);
+            assert_eq!(BaselineModel::default().after_weight(t), 0.0);
+            assert_eq!(BaselineModel::default().at(t), Wrench::default());
+        }
+        assert!(both.is_some() && before.is_some() && after.is_some());
+        assert!(!BaselineModel::default().is_some());
+        // Σ/n midway: the variance of (b₋ + b₊)/2 is ¼ (1/n₋ + 1/n₊).
+        assert!((both.effective_samples() - 4.0 / (1.0 / 10.0 + 1.0 / 30.0)).abs() < 1e-12);
+        assert_eq!(before.effective_samples(), 10.0);
+        assert_eq!(after.effective_samples(), 30.0);
+        assert_eq!(BaselineModel::default().effective_samples(), f64::INFINITY);
+    }
+
+    fn sample(t: f64, v: [f64; 6]) -> TimedWrench {
+        TimedWrench::new(
+            t,
+            Wrench::new(
+                nalgebra::Vector3::new(v[0], v[1], v[2]),
+                nalgebra::Vector3::new(v[3], v[4], v[5]),
+            ),
+        )
+    }
+
+    /// The ring keeps the newest `capacity` samples across wrap-arounds,
+    /// clears, truncates from a time, and a level covers exactly the samples
+    /// of its time range (the newest `count` of them).
+    #[test]
+    fn the_ring_keeps_the_newest_samples_and_a_level_covers_its_range() {
+        let mut ring = QuietRing::new(7);
+        assert!(ring.is_empty());
+        assert_eq!(ring.len(), 0);
+        assert_eq!(ring.oldest_secs(), None);
+        assert_eq!(QuietRing::new(0).ring.len(), 1);
+        let sigma = [1.0; 6];
+        // Sample i has force x = i: a level's mean is the mean index.
+        for i in 0..19 {
+            ring.push(&sample(i as f64, [i as f64, 0.0, 0.0, 0.0, 0.0, 0.0]));
+            assert_eq!(ring.len(), (i + 1).min(7));
+            assert!(!ring.is_empty());
+            assert_eq!(ring.oldest_secs(), Some((i as f64 - 6.0).max(0.0)));
+        }
+        // Held: 12..=18.
+        let all = ring.level(f64::NEG_INFINITY, f64::INFINITY, &sigma).unwrap();
+        assert_eq!(all.samples, 7);
+        assert_eq!(all.effective_samples, HUBER_EFFICIENCY * 7.0);
+        assert_eq!((all.start_secs, all.end_secs, all.time_secs), (12.0, 18.0, 15.0));
+        assert!((all.wrench.force.x - 15.0).abs() < 1e-4);
+        // [13, 17): 13..=16.
+        let mid = ring.level(13.0, 17.0, &sigma).unwrap();
+        assert_eq!(
+            (mid.samples, mid.start_secs, mid.end_secs, mid.time_secs),
+            (4, 13.0, 16.0, 14.5)
+        );
+        // The newest 3 of [13, 17).
+        let newest = ring.level_newest(3, 13.0, 17.0, &sigma).unwrap();
+        assert_eq!((newest.samples, newest.start_secs, newest.end_secs), (3, 14.0, 16.0));
+        assert!((newest.wrench.force.x - 15.0).abs() < 1e-4);
+        assert!(ring.level_newest(2, 13.0, 17.0, &sigma).is_none());
+        assert!(ring.level(16.0, 18.0, &sigma).is_none()); // 2 samples
+        assert_eq!(ring.level(16.0, 19.0, &sigma).unwrap().samples, 3);
+        // Truncation drops the samples at or after the time, newest first.
+        ring.truncate_from(16.0);
+        assert_eq!(ring.len(), 4);
+        assert_eq!(ring.oldest_secs(), Some(12.0));
+        assert_eq!(
+            ring.level(f64::NEG_INFINITY, f64::INFINITY, &sigma).unwrap().end_secs,
+            15.0
+        );
+        ring.truncate_from(16.0);
+        assert_eq!(ring.len(), 4);
+        // After a truncation the ring goes on from its newest sample.
+        ring.push(&sample(30.0, [30.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        let after = ring.level(f64::NEG_INFINITY, f64::INFINITY, &sigma).unwrap();
+        assert_eq!((after.samples, after.start_secs, after.end_secs), (5, 12.0, 30.0));
+        ring.truncate_from(f64::NEG_INFINITY);
+        assert!(ring.is_empty());
+        ring.push(&sample(40.0, [0.0; 6]));
+        ring.clear();
+        assert!(ring.is_empty());
+        assert_eq!(ring.oldest_secs(), None);
+        assert!(ring.level(f64::NEG_INFINITY, f64::INFINITY, &sigma).is_none());
+    }
+
+    /// `Σ ψ((xⱼ - μ)/σ)` at `μ`: zero at the Huber estimate.
+    fn psi_sum(values: &[f64], mu: f64, sigma: f64) -> f64 {
+        values.iter().map(|x| ((x - mu) / sigma).clamp(-HUBER_C, HUBER_C)).sum()
+    }
+
+    /// Seeded Gaussian values with a few gross outliers, one sided: the
+    /// plain mean and the median are both off the Huber estimate.
+    fn contaminated(seed: u64, n: usize, sigma: f64, centre: f64) -> Vec<f64> {
+        let mut rng = crate::test_support::Rng::new(seed);
+        (0..n)
+            .map(|j| {
+                let x = centre + sigma * rng.gaussian();
+                if j % 9 == 4 { x + 40.0 * sigma } else { x }
+            })
+            .collect()
+    }
+
+    /// Each axis' level solves Huber's estimating equation (to the stopping
+    /// rule's 10⁻⁴ σ a pass, far inside the level's own noise), on every
+    /// axis with its own scale, whatever the plain mean and the median are;
+    /// an axis without a usable scale gives the plain mean.
+    #[test]
+    fn the_level_solves_hubers_equation_on_every_axis() {
+        let sigma = [0.05, 0.2, 1.0, 0.002, 0.01, 3.0];
+        let n = 90;
+        let axes: Vec<Vec<f64>> = (0..6)
+            .map(|a| contaminated(11 + a as u64, n, sigma[a], a as f64 - 2.0))
+            .collect();
+        let samples: Vec<TimedWrench> = (0..n)
+            .map(|j| sample(j as f64, std::array::from_fn(|a| axes[a][j])))
+            .collect();
+        let level = huber_level(samples.iter(), &sigma);
+        for a in 0..6 {
+            let s = sigma[a];
+            let mean = axes[a].iter().sum::<f64>() / n as f64;
+            // The outliers pull the mean by 10/90 · 40 σ ≈ 4.4 σ; the Huber
+            // estimate stays within c σ · 10/n of the clean centre's noise.
+            assert!((mean - level[a]).abs() > 2.0 * s, "axis {a}");
+            let psi = psi_sum(&axes[a], level[a], s);
+            // A pass moves μ by (Σψ) σ / Σw; stopped below 10⁻⁴ σ.
+            assert!(psi.abs() < 1e-3 * n as f64 * 1e-1, "axis {a}: Σψ = {psi}");
+            let mut v = axes[a].clone();
+            let location = huber_location(&mut v, s);
+            assert!(
+                (location - level[a]).abs() < 1e-3 * s,
+                "axis {a}: {location} {}",
+                level[a]
+            );
+            assert!(psi_sum(&axes[a], location, s).abs() < 1e-2, "axis {a}");
+        }
+        // No scale (0, ∞, NaN) on an axis: its plain mean; the others as before.
+        let odd = [0.0, f64::INFINITY, f64::NAN, 0.002, 0.01, 3.0];
+        let plain = huber_level(samples.iter(), &odd);
+        for a in 0..3 {
+            let mean = axes[a].iter().sum::<f64>() / n as f64;
+            assert!((plain[a] - mean).abs() < 1e-12, "axis {a}");
+        }
+        for a in 3..6 {
+            assert!((plain[a] - level[a]).abs() < 1e-3 * sigma[a], "axis {a}");
+        }
+        assert!(huber_level(samples[..0].iter(), &sigma).iter().all(|x| x.is_nan()));
+    }
+
+    /// The location of a slice: Huber's equation solved from the median; the
+    /// median without a usable scale; NaN for none.
+    #[test]
+    fn the_location_solves_hubers_equation_from_the_median() {
+        for (seed, n, sigma) in [(1, 40, 0.3), (2, 41, 2.0), (3, 7, 0.01)] {
+            let values = contaminated(seed, n, sigma, 5.0);
+            let mut v = values.clone();
+            let mu = huber_location(&mut v, sigma);
+            assert!(psi_sum(&values, mu, sigma).abs() < 1e-2, "{seed}");
+            let mut sorted = values.clone();
+            sorted.sort_by(f64::total_cmp);
+            let median = sorted[n / 2];
+            let mean = values.iter().sum::<f64>() / n as f64;
+            assert!((mu - mean).abs() > 0.5 * sigma, "{seed}");
+            for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+                assert_eq!(huber_location(&mut values.clone(), bad), median, "{seed} {bad}");
+            }
+        }
+        assert!(huber_location(&mut [], 1.0).is_nan());
+        assert_eq!(huber_location(&mut [3.0], 1.0), 3.0);
+        // A single pass from the median can already be within the stopping
+        // rule; a long tail needs many: the result must not depend on it.
+        let mut v: Vec<f64> = (0..50).map(|i| if i < 30 { 0.0 } else { 100.0 + i as f64 }).collect();
+        let values = v.clone();
+        let mu = huber_location(&mut v, 1.0);
+        assert!(psi_sum(&values, mu, 1.0).abs() < 1e-2, "{mu}");
+    }
 }

@@ -1108,3 +1108,433 @@ fn warmup_rate(samples: &[TimedWrench]) -> f64 {
     let dt = if n > 0 { dts[n / 2] } else { 0.0 };
     if dt > 0.0 { 1.0 / dt } else { 1000.0 }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_support::{NoiseSampler, Rng};
+    use nalgebra::Vector3;
+
+    fn noise() -> NoiseModel {
+        NoiseModel::isotropic(0.05, 0.002).unwrap()
+    }
+
+    /// What a consumer of the protocol (module docs) ends up with for one
+    /// event.
+    #[derive(Debug, Clone, Default)]
+    struct Event {
+        id: EventId,
+        t_start: f64,
+        samples: Vec<TimedWrench>,
+        t_end: Option<f64>,
+        ended: Option<EndKind>,
+        open_at_start: bool,
+        held_at: Option<f64>,
+        merged_into: Option<EventId>,
+        closed: Option<(EndKind, bool, bool)>,
+        closed_at: f64,
+        baseline: Option<BaselineModel>,
+        spikes: usize,
+    }
+
+    #[derive(Debug, Default)]
+    struct Outcome {
+        events: Vec<Event>,
+        spikes_outside: usize,
+        clean: Vec<TimedWrench>,
+        /// Whether an event was in progress after each pushed sample.
+        in_event: Vec<bool>,
+    }
+
+    impl Event {
+        /// Everything but the samples (for messages).
+        fn summary(&self) -> String {
+            format!(
+                "#{} [{:.4}, {:?}] {} samples, ended {:?}, held at {:?}, merged into {:?}, closed {:?} at {:.4}, {} spikes",
+                self.id,
+                self.t_start,
+                self.t_end,
+                self.samples.len(),
+                self.ended,
+                self.held_at,
+                self.merged_into,
+                self.closed,
+                self.closed_at,
+                self.spikes
+            )
+        }
+    }
+
+    impl Outcome {
+        fn summary(&self) -> Vec<String> {
+            self.events.iter().map(Event::summary).collect()
+        }
+
+        fn event(&mut self, id: EventId) -> &mut Event {
+            self.events
+                .iter_mut()
+                .find(|e| e.id == id)
+                .expect("a notice names a known event")
+        }
+
+        /// The events that were not merged into another.
+        fn kept(&self) -> Vec<&Event> {
+            self.events.iter().filter(|e| e.merged_into.is_none()).collect()
+        }
+    }
+
+    fn drain(seg: &mut Segmenter, out: &mut Outcome) {
+        let now = seg.detector().last_time_secs();
+        while let Some(n) = seg.pop_notice() {
+            match n {
+                Notice::Opened {
+                    id,
+                    t_start,
+                    lookback,
+                    taken_from,
+                    open_at_start,
+                } => {
+                    if let Some(from) = taken_from {
+                        out.event(from).samples.retain(|s| s.time_secs < t_start);
+                    }
+                    let samples: Vec<TimedWrench> = seg.recent(lookback).copied().collect();
+                    assert_eq!(samples.len(), lookback);
+                    assert!(samples[0].time_secs >= t_start, "{t_start} {:?}", samples[0]);
+                    out.events.push(Event {
+                        id,
+                        t_start,
+                        samples,
+                        open_at_start,
+                        ..Event::default()
+                    });
+                }
+                Notice::Sample { id, sample, .. } => out.event(id).samples.push(sample),
+                Notice::Spike { owner, .. } => match owner {
+                    Some(id) => out.event(id).spikes += 1,
+                    None => out.spikes_outside += 1,
+                },
+                Notice::Held { id, t_hold, moved } => {
+                    let e = out.event(id);
+                    let n = e.samples.len();
+                    assert!(e.samples[n - moved..].iter().all(|s| s.time_secs >= t_hold));
+                    e.held_at = Some(t_hold);
+                }
+                Notice::Merged { from, into } => {
+                    let part = std::mem::take(&mut out.event(from).samples);
+                    out.event(from).merged_into = Some(into);
+                    out.event(into).samples.extend(part);
+                }
+                Notice::Ended {
+                    id,
+                    t_end,
+                    drop_last,
+                    drop_hold,
+                    kind,
+                } => {
+                    let e = out.event(id);
+                    let n = e.samples.len();
+                    assert!(e.samples[n - drop_last..].iter().all(|s| s.time_secs > t_end), "{id}");
+                    e.samples.truncate(n - drop_last);
+                    if drop_hold && let Some(t_hold) = e.held_at {
+                        e.samples.retain(|s| s.time_secs < t_hold);
+                    }
+                    e.samples.retain(|s| s.time_secs <= t_end);
+                    e.t_end = Some(t_end);
+                    e.ended = Some(kind);
+                }
+                Notice::Closed {
+                    id,
+                    kind,
+                    open_at_start,
+                    held,
+                } => {
+                    let baseline = seg.closed_baseline(id);
+                    let e = out.event(id);
+                    assert!(e.closed.is_none());
+                    assert_eq!(e.ended, Some(kind));
+                    assert_eq!(e.open_at_start, open_at_start);
+                    e.closed = Some((kind, open_at_start, held));
+                    e.closed_at = now;
+                    e.baseline = baseline;
+                }
+            }
+        }
+    }
+
+    fn segment(seg: &mut Segmenter, samples: &[TimedWrench]) -> Outcome {
+        let mut out = Outcome::default();
+        for s in samples {
+            let sample = Sample::new(s.time_secs, s.wrench);
+            out.clean.extend(seg.push(&sample));
+            drain(seg, &mut out);
+            out.in_event.push(seg.in_event());
+        }
+        while let Some(s) = seg.finish_next() {
+            out.clean.push(s);
+            drain(seg, &mut out);
+        }
+        drain(seg, &mut out);
+        assert!(seg.pop_notice().is_none());
+        for e in &out.events {
+            assert!(e.closed.is_some() || e.merged_into.is_some(), "{}", e.summary());
+        }
+        out
+    }
+
+    /// A stream at 1 kHz: `wrench(t)` (exact) plus the model's noise, plus
+    /// spikes of 5 N on x at the given times.
+    fn stream(seconds: f64, seed: u64, spikes: &[f64], wrench: impl Fn(f64) -> Wrench) -> Vec<TimedWrench> {
+        let sampler = NoiseSampler::new(&noise());
+        let mut rng = Rng::new(seed);
+        (0..(seconds * 1000.0).round() as usize)
+            .map(|i| {
+                let t = i as f64 * 1e-3;
+                let mut w = sampler.add(&mut rng, &wrench(t));
+                if spikes.iter().any(|s| ((s - t) * 1000.0).abs() < 0.5) {
+                    w.force.x += 5.0;
+                }
+                TimedWrench::new(t, w)
+            })
+            .collect()
+    }
+
+    fn point() -> Vector3<f64> {
+        Vector3::new(0.01, -0.02, 0.15)
+    }
+
+    /// A press at `point()` from `t0` to `t1`: `peak` N on a half sine, its
+    /// direction turning.
+    fn press(t: f64, t0: f64, t1: f64, peak: f64) -> Wrench {
+        if !(t0..t1).contains(&t) {
+            return Wrench::default();
+        }
+        let load = (std::f64::consts::PI * (t - t0) / (t1 - t0)).sin() * peak;
+        let angle = 20.0 * t;
+        let f = Vector3::new(0.4 * angle.cos(), 0.4 * angle.sin(), -1.0).normalize() * load;
+        Wrench::from_point_force(&point(), &f)
+    }
+
+    /// Whitened distance of a level from an exact wrench.
+    fn off(seg: &Segmenter, level: &Level, truth: &Wrench) -> f64 {
+        (seg.detector().whitening() * (level.wrench - *truth).to_vector()).norm()
+    }
+
+    /// A press between quiet stretches, with a spike inside it and one
+    /// outside: one event from its onset to its end, with the samples in
+    /// between, its spike, ended by the return, closed once its quiet level
+    /// after it is known, measured against the quiet levels on both sides.
+    /// The same when the rate is measured.
+    #[test]
+    fn a_press_is_one_event_between_its_quiet_levels() {
+        let samples = stream(2.5, 1, &[0.5, 1.15], |t| press(t, 1.0, 1.3, 8.0));
+        let config = EventConfig::default();
+        let mut seg = Segmenter::new(config, noise(), None, Some(1000.0)).unwrap();
+        assert_eq!(seg.rate_hz(), Some(1000.0));
+        assert_eq!(seg.delay_samples(), 3);
+        assert_eq!(*seg.config(), config);
+        assert_eq!(*seg.noise(), noise());
+        assert_eq!(*seg.raw_noise(), noise());
+        let out = segment(&mut seg, &samples);
+        assert_eq!(seg.spikes(), 2);
+        assert_eq!(out.spikes_outside, 1);
+        assert_eq!(out.clean.len(), samples.len() - 2);
+        assert_eq!(out.events.len(), 1, "{:?}", out.summary());
+        let e = &out.events[0];
+        assert_eq!(e.spikes, 1);
+        assert!((e.t_start - 1.0).abs() < 0.01, "{}", e.t_start);
+        let t_end = e.t_end.unwrap();
+        assert!((t_end - 1.3).abs() < 0.01, "{t_end}");
+        assert_eq!(e.closed, Some((EndKind::Returned, false, false)));
+        // Closed once the quiet level after it is known (0.5 s of quiet).
+        assert!(
+            (e.closed_at - t_end - config.post_baseline_secs).abs() < 0.03,
+            "{}",
+            e.closed_at
+        );
+        // Its samples: every clean sample from its onset to its end.
+        let want: Vec<TimedWrench> = out
+            .clean
+            .iter()
+            .filter(|s| s.time_secs >= e.t_start && s.time_secs <= t_end)
+            .copied()
+            .collect();
+        assert_eq!(e.samples, want);
+        let b = e.baseline.unwrap();
+        let (before, after) = (b.before.unwrap(), b.after.unwrap());
+        assert!(before.end_secs < e.t_start && after.start_secs > t_end, "{b:?}");
+        assert!(before.samples >= 900 && after.samples >= 450, "{b:?}");
+        for level in [before, after] {
+            assert!(off(&seg, &level, &Wrench::default()) < 0.5, "{level:?}");
+        }
+        // In an event exactly while it is open (the filter's delay of 3).
+        for (i, s) in samples.iter().enumerate() {
+            if s.time_secs > e.t_start + 0.01 && s.time_secs < t_end - 0.01 {
+                assert!(out.in_event[i], "{i}");
+            }
+            if s.time_secs < 0.99 || s.time_secs > t_end + 0.03 {
+                assert!(!out.in_event[i], "{i}");
+            }
+        }
+        // The rate measured from the first samples: the same.
+        let mut measured = Segmenter::new(config, noise(), None, None).unwrap();
+        assert_eq!(measured.rate_hz(), None);
+        let again = segment(&mut measured, &samples);
+        assert!((measured.rate_hz().unwrap() - 1000.0).abs() < 1e-6);
+        assert_eq!(again.events.len(), 1);
+        assert_eq!(again.events[0].samples, e.samples);
+        assert_eq!(again.events[0].baseline, e.baseline);
+        // (During the warm-up only the last clean sample is returned.)
+        assert_eq!(again.clean[..], out.clean[out.clean.len() - again.clean.len()..]);
+    }
+
+    /// A press that holds still for 0.5 s and is then released: one event,
+    /// held, its release merged into it, closed as a return.
+    #[test]
+    fn a_press_and_hold_is_one_event_until_its_release() {
+        let f_hold = Vector3::new(0.4, 0.0, -1.0).normalize() * 6.0;
+        let wrench = |t: f64| {
+            let s = if (1.0..1.15).contains(&t) {
+                (t - 1.0) / 0.15
+            } else if (1.15..1.75).contains(&t) {
+                1.0
+            } else if (1.75..1.9).contains(&t) {
+                (1.9 - t) / 0.15
+            } else {
+                0.0
+            };
+            // Turning on the way in and out, still while held.
+            let turn = if (1.15..1.75).contains(&t) {
+                0.0
+            } else {
+                (1.0 - s) * (30.0 * t).sin()
+            };
+            let f = Vector3::new(f_hold.x * (1.0 + turn), f_hold.y + 2.0 * turn, f_hold.z) * s;
+            Wrench::from_point_force(&point(), &f)
+        };
+        let samples = stream(3.0, 2, &[], wrench);
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        let kept = out.kept();
+        assert_eq!(kept.len(), 1, "{:?}", out.summary());
+        let e = kept[0];
+        assert!(e.held_at.is_some_and(|t| (1.1..1.5).contains(&t)), "{}", e.summary());
+        assert_eq!(e.closed, Some((EndKind::Returned, false, true)));
+        assert!(
+            (e.t_start - 1.0).abs() < 0.02 && (e.t_end.unwrap() - 1.9).abs() < 0.02,
+            "{}",
+            e.summary()
+        );
+        assert!(out.events.len() == 1 || out.events.iter().any(|x| x.merged_into == Some(e.id)));
+        let b = e.baseline.unwrap();
+        assert!(off(&seg, &b.before.unwrap(), &Wrench::default()) < 0.5);
+        assert!(off(&seg, &b.after.unwrap(), &Wrench::default()) < 0.5);
+        // Its samples run from onset to release without a hole.
+        assert!(
+            e.samples.windows(2).all(|w| w[1].time_secs - w[0].time_secs < 1.5e-3),
+            "a gap"
+        );
+    }
+
+    /// A step to a force with a couple (a pitch of 30 mm: a bias jump, or a
+    /// cable that pulls and twists) is no contact holding: the event ends as a shift, closed at once with the level
+    /// before it only, and a press on top of the new level is measured
+    /// against it.
+    #[test]
+    fn a_baseline_shift_ends_the_event_and_becomes_the_quiet_level() {
+        let twist = Wrench::new(Vector3::new(2.0, 0.0, 0.0), Vector3::new(0.06, 0.0, 0.0));
+        let wrench = |t: f64| {
+            let s = ((t - 1.0) / 0.05).clamp(0.0, 1.0);
+            twist * s + press(t, 2.0, 2.3, 8.0)
+        };
+        let samples = stream(3.5, 3, &[], wrench);
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 2, "{:?}", out.summary());
+        let (shift, on_top) = (&out.events[0], &out.events[1]);
+        assert_eq!(shift.closed, Some((EndKind::Shifted, false, false)));
+        assert!((shift.t_start - 1.0).abs() < 0.01, "{}", shift.summary());
+        assert!(shift.t_end.unwrap() < 1.1, "{}", shift.summary());
+        assert!(shift.closed_at < 1.5, "closed when settled: {}", shift.closed_at);
+        let b = shift.baseline.unwrap();
+        assert!(b.after.is_none());
+        assert!(off(&seg, &b.before.unwrap(), &Wrench::default()) < 0.5);
+        assert_eq!(on_top.closed, Some((EndKind::Returned, false, false)));
+        assert!(
+            (on_top.t_start - 2.0).abs() < 0.01 && (on_top.t_end.unwrap() - 2.3).abs() < 0.01,
+            "{}",
+            on_top.summary()
+        );
+        let b = on_top.baseline.unwrap();
+        for level in [b.before.unwrap(), b.after.unwrap()] {
+            assert!(off(&seg, &level, &twist) < 0.5, "{level:?}");
+        }
+        // The press is located against the twisted level: its samples less
+        // that level are a point contact at `point()`.
+        let diffs: Vec<Wrench> = on_top.samples.iter().map(|s| s.wrench - b.at(s.time_secs)).collect();
+        let e = lsq::solve(&WrenchMoments::from_wrenches(&diffs), &LsqConfig::new(noise())).unwrap();
+        assert!(e.nees(&point()).unwrap() < 25.0, "{:?}", e.point);
+    }
+
+    /// A stream that starts inside a moving contact: one event from the
+    /// first sample, open at the start, measured against the quiet level
+    /// after it; a stream that ends in a press closes it against the level
+    /// before it.
+    #[test]
+    fn streams_that_start_or_end_in_contact() {
+        let wrench = |t: f64| {
+            if t < 0.3 {
+                let load = 6.0 * (1.0 - t / 0.3);
+                let f = Vector3::new((25.0 * t).cos(), (25.0 * t).sin(), -2.0).normalize() * load;
+                Wrench::from_point_force(&point(), &f)
+            } else {
+                Wrench::default()
+            }
+        };
+        let samples = stream(1.5, 4, &[], wrench);
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 1, "{:?}", out.summary());
+        let e = &out.events[0];
+        assert!(e.open_at_start && e.t_start == 0.0, "{}", e.summary());
+        assert_eq!(e.closed, Some((EndKind::Returned, true, false)));
+        assert!(e.t_end.unwrap() > 0.25 && e.t_end.unwrap() < 0.45, "{}", e.summary());
+        let b = e.baseline.unwrap();
+        assert!(b.before.is_none());
+        assert!(off(&seg, &b.after.unwrap(), &Wrench::default()) < 0.5);
+
+        let samples = stream(1.5, 5, &[], |t| press(t, 1.0, 3.0, 8.0));
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 1, "{:?}", out.summary());
+        let e = &out.events[0];
+        assert_eq!(e.closed, Some((EndKind::OpenAtEnd, false, false)));
+        assert!((e.t_end.unwrap() - 1.499).abs() < 1e-9, "{}", e.summary());
+        assert_eq!(e.samples.last().map(|s| s.time_secs), e.t_end);
+        let b = e.baseline.unwrap();
+        assert!(b.after.is_none());
+        assert!(off(&seg, &b.before.unwrap(), &Wrench::default()) < 0.5);
+    }
+
+    /// A quiet stream shorter than the rate's warm-up: every sample comes
+    /// out at the end, at the rate of its median interval; no event.
+    #[test]
+    fn a_short_stream_is_measured_and_passed_through() {
+        let samples = stream(0.01, 6, &[], |_| Wrench::default());
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, None).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert!(out.events.is_empty());
+        assert_eq!(seg.recent(100).count(), 10);
+        assert!((seg.rate_hz().unwrap() - 1000.0).abs() < 1e-6);
+        assert_eq!(warmup_rate(&samples[..1]), 1000.0);
+        let slow: Vec<TimedWrench> = (0..5)
+            .map(|i| TimedWrench::new(i as f64 * 0.25, Wrench::default()))
+            .collect();
+        assert_eq!(warmup_rate(&slow), 4.0);
+        // With a low-pass filter the detector sees the filtered noise.
+        let lp = LowPass::first_order(50.0, 1000.0).unwrap();
+        let seg = Segmenter::new(EventConfig::default(), noise(), Some(lp), Some(1000.0)).unwrap();
+        assert_eq!(*seg.noise(), lp.filtered_noise(&noise()));
+        assert_eq!(*seg.detector().noise(), lp.filtered_noise(&noise()));
+        assert_eq!(*seg.raw_noise(), noise());
+    }
+}

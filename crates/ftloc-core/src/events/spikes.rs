@@ -411,4 +411,76 @@ mod tests {
             assert!(flagged > 50, "h {h}: the data must hold spikes ({flagged})");
         }
     }
+
+    /// The half-width from the rate and its bounds; 0 passes every sample at
+    /// once, whatever its size.
+    #[test]
+    fn the_half_width_follows_the_rate_within_its_bounds() {
+        assert_eq!(SpikeFilter::half_width_for(0, 0.005, Some(1000.0)), 0);
+        assert_eq!(SpikeFilter::half_width_for(3, 0.005, Some(1000.0)), 3);
+        assert_eq!(SpikeFilter::half_width_for(3, 0.005, Some(400.0)), 2);
+        assert_eq!(SpikeFilter::half_width_for(3, 0.005, Some(100.0)), 1);
+        assert_eq!(SpikeFilter::half_width_for(9, 1.0, Some(1000.0)), MAX_HALF_WIDTH);
+        for rate in [None, Some(0.0), Some(-5.0), Some(f64::NAN), Some(f64::INFINITY)] {
+            assert_eq!(SpikeFilter::half_width_for(3, 0.005, rate), 3, "{rate:?}");
+        }
+        let noise = NoiseModel::isotropic(0.05, 0.002).unwrap();
+        assert_eq!(SpikeFilter::new(9, 6.0, &noise).half_width(), MAX_HALF_WIDTH);
+        assert_eq!(SpikeFilter::new(2, 6.0, &noise).half_width(), 2);
+        let mut pass = SpikeFilter::new(0, 6.0, &noise);
+        for i in 0..20 {
+            let size = if i == 10 { 1e6 } else { 0.0 };
+            let s = TimedWrench::new(i as f64, Wrench::new(Vector3::new(size, 0.0, 0.0), Vector3::zeros()));
+            assert_eq!(pass.push(&s), Some(Filtered::Clean(s)));
+        }
+        assert_eq!(pass.flush(), None);
+        assert_eq!(pass.spikes(), 0);
+    }
+
+    /// After a flush the filter takes a new stream as a new filter would
+    /// (the same decisions, one spike more counted), and a stream shorter
+    /// than the window is decided at the flush.
+    #[test]
+    fn a_flushed_filter_takes_a_new_stream() {
+        let noise = NoiseModel::isotropic(0.05, 0.002).unwrap();
+        let mut rng = crate::test_support::Rng::new(21);
+        let stream: Vec<TimedWrench> = (0..40)
+            .map(|i| {
+                let spike = if i == 17 || i == 30 { 5.0 } else { 0.0 };
+                let f = Vector3::new(
+                    spike + 0.05 * rng.gaussian(),
+                    0.05 * rng.gaussian(),
+                    0.05 * rng.gaussian(),
+                );
+                TimedWrench::new(i as f64 * 1e-3, Wrench::new(f, Vector3::zeros()))
+            })
+            .collect();
+        let decide = |filter: &mut SpikeFilter, samples: &[TimedWrench]| {
+            let mut out: Vec<Filtered> = samples.iter().filter_map(|s| filter.push(s)).collect();
+            out.extend(std::iter::from_fn(|| filter.flush()));
+            out
+        };
+        for h in 1..=MAX_HALF_WIDTH {
+            let mut filter = SpikeFilter::new(h, 6.0, &noise);
+            let first = decide(&mut filter, &stream);
+            let spikes: Vec<f64> = first
+                .iter()
+                .filter_map(|f| match f {
+                    Filtered::Spike(s) => Some(s.time_secs),
+                    Filtered::Clean(_) => None,
+                })
+                .collect();
+            assert_eq!(spikes, vec![0.017, 0.030], "h {h}");
+            assert_eq!(decide(&mut filter, &stream), first, "h {h}");
+            assert_eq!(filter.spikes(), 4);
+            // Two samples: no window of 3, both clean, in order.
+            let mut short = SpikeFilter::new(h, 6.0, &noise);
+            let two = decide(&mut short, &stream[16..18]);
+            assert_eq!(
+                two,
+                vec![Filtered::Clean(stream[16]), Filtered::Clean(stream[17])],
+                "h {h}"
+            );
+        }
+    }
 }

@@ -294,3 +294,222 @@ fn accepts(
     };
     (f > config.min_f && explains && far_enough && explained).then_some(f)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_support::{NoiseSampler, Rng};
+    use nalgebra::Vector3;
+
+    fn noise() -> NoiseModel {
+        NoiseModel::isotropic(0.05, 0.002).unwrap()
+    }
+
+    /// A 5 N force turning on a 20° cone (one turn in 50 samples) at the
+    /// point `points[k]` for the `k`-th stretch of `lengths[k]` samples, with
+    /// the model's noise; samples at `rate_hz`.
+    fn contacts(points: &[Vector3<f64>], lengths: &[usize], rate_hz: f64, seed: u64) -> (Vec<Wrench>, Vec<f64>) {
+        let sampler = NoiseSampler::new(&noise());
+        let mut rng = Rng::new(seed);
+        let mut wrenches = Vec::new();
+        for (p, &len) in points.iter().zip(lengths) {
+            for _ in 0..len {
+                let phi = std::f64::consts::TAU * wrenches.len() as f64 / 50.0;
+                let theta = 20f64.to_radians();
+                let f = 5.0 * Vector3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), -theta.cos());
+                wrenches.push(sampler.add(&mut rng, &Wrench::from_point_force(p, &f)));
+            }
+        }
+        let times = (0..wrenches.len()).map(|i| i as f64 / rate_hz).collect();
+        (wrenches, times)
+    }
+
+    fn p1() -> Vector3<f64> {
+        Vector3::new(0.0, 0.0, 0.1)
+    }
+
+    fn p2() -> Vector3<f64> {
+        Vector3::new(0.03, 0.01, 0.1)
+    }
+
+    /// The point of the least squares of a part, against its truth (5 sd).
+    fn assert_locates(wrenches: &[Wrench], truth: &Vector3<f64>) {
+        let e = lsq::solve(&WrenchMoments::from_wrenches(wrenches), &LsqConfig::new(noise())).unwrap();
+        assert!(e.nees(truth).unwrap() < 25.0, "{:?} {truth}", e.point);
+    }
+
+    /// A slide from one point to another 32 mm away, at a block boundary:
+    /// two parts that meet there, each explained by its point.
+    #[test]
+    fn a_slide_is_split_where_the_point_changes() {
+        let (w, t) = contacts(&[p1(), p2()], &[200, 200], 1000.0, 1);
+        let parts = find_parts(&w, &t, &noise(), &SplitConfig::default());
+        assert_eq!(parts, vec![0..200, 200..400]);
+        assert_locates(&w[parts[0].clone()], &p1());
+        assert_locates(&w[parts[1].clone()], &p2());
+        // Between block boundaries (100 samples at 0.1 s): the stretch that
+        // holds the change is left out, the rest kept.
+        let (w, t) = contacts(&[p1(), p2()], &[150, 250], 1000.0, 2);
+        assert_eq!(
+            find_parts(&w, &t, &noise(), &SplitConfig::default()),
+            vec![0..100, 200..400]
+        );
+        // With no gap allowed, a part that holds 50 samples of the other
+        // point is not explained by its own: no split.
+        let no_gap = SplitConfig {
+            max_gap_secs: 0.0,
+            ..SplitConfig::default()
+        };
+        assert_eq!(find_parts(&w, &t, &noise(), &no_gap), vec![0..400]);
+    }
+
+    /// At 100 Hz the shortest part is `min_part_samples` (20), not 0.1 s'
+    /// worth; the change at 75 lies in the gap between the parts.
+    #[test]
+    fn the_shortest_part_and_the_gap_follow_the_sample_rate() {
+        // 7 blocks of 150 samples: 64 is a boundary.
+        let (w, t) = contacts(&[p1(), p2()], &[64, 86], 100.0, 3);
+        assert_eq!(
+            find_parts(&w, &t, &noise(), &SplitConfig::default()),
+            vec![0..64, 64..150]
+        );
+        // The same samples at 1 kHz are two parts of 64 and 86 ms: shorter
+        // than a part (0.1 s).
+        let t: Vec<f64> = t.iter().map(|x| x / 10.0).collect();
+        assert_eq!(find_parts(&w, &t, &noise(), &SplitConfig::default()), vec![0..150]);
+        // Without times (or all at one time), by sample count alone.
+        let none: Vec<f64> = vec![0.0; 150];
+        assert_eq!(
+            find_parts(&w, &none, &noise(), &SplitConfig::default()),
+            vec![0..64, 64..150]
+        );
+        assert_eq!(
+            find_parts(&w, &[], &noise(), &SplitConfig::default()),
+            vec![0..64, 64..150]
+        );
+        assert_eq!(
+            find_parts(&w[..39], &t[..39], &noise(), &SplitConfig::default()),
+            vec![0..39]
+        );
+        assert_eq!(find_parts(&[], &[], &noise(), &SplitConfig::default()), vec![0..0]);
+    }
+
+    /// One contact, or a noise model too optimistic for the data (a misfit
+    /// spread over the whole event): one part.
+    #[test]
+    fn one_contact_is_one_part() {
+        let (w, t) = contacts(&[p1()], &[400], 1000.0, 4);
+        assert_eq!(find_parts(&w, &t, &noise(), &SplitConfig::default()), vec![0..400]);
+        let optimistic = NoiseModel::isotropic(0.02, 0.0008).unwrap();
+        let e = lsq::solve(&WrenchMoments::from_wrenches(&w), &LsqConfig::new(optimistic)).unwrap();
+        assert!(e.diagnostics.reduced_chi_square() > 4.0);
+        assert_eq!(find_parts(&w, &t, &optimistic, &SplitConfig::default()), vec![0..400]);
+    }
+
+    /// Each condition of the test refuses the slide once it is set beyond
+    /// what the slide gives; three points make three parts when allowed.
+    #[test]
+    fn each_condition_of_the_split_can_refuse_it() {
+        let (w, t) = contacts(&[p1(), p2()], &[200, 200], 1000.0, 5);
+        let fits: Vec<_> = [0..200, 200..400, 0..400]
+            .into_iter()
+            .map(|r| lsq::solve(&WrenchMoments::from_wrenches(&w[r]), &LsqConfig::new(noise())).unwrap())
+            .collect();
+        let (l, r, one) = (&fits[0], &fits[1], &fits[2]);
+        let f = accepts(one, l, r, &SplitConfig::default()).expect("the slide is accepted");
+        let d = l.point.unwrap() - r.point.unwrap();
+        let sep = d.dot(&((l.covariance.unwrap() + r.covariance.unwrap()).try_inverse().unwrap() * d));
+        let part_red = l
+            .diagnostics
+            .reduced_chi_square()
+            .max(r.diagnostics.reduced_chi_square());
+        let one_red = one.diagnostics.reduced_chi_square();
+        assert!(
+            part_red < 2.0 && one_red > 10.0 && sep > 1000.0 && f > 100.0,
+            "{part_red} {one_red} {sep} {f}"
+        );
+        let base = SplitConfig::default();
+        let refusals = [
+            SplitConfig { min_f: 2.0 * f, ..base },
+            SplitConfig {
+                min_distance_m: 2.0 * d.norm(),
+                ..base
+            },
+            SplitConfig {
+                min_separation_chi2: 2.0 * sep,
+                ..base
+            },
+            SplitConfig {
+                min_reduced_chi_square: 2.0 * one_red,
+                ..base
+            },
+            SplitConfig {
+                // The parts must explain more than the whole excess.
+                min_explained: 2.0,
+                ..base
+            },
+            SplitConfig { max_parts: 1, ..base },
+            SplitConfig {
+                // Both limits below the parts' own fit.
+                max_part_reduced_chi_square: 0.5 * part_red,
+                ..base
+            },
+            SplitConfig {
+                // Pitch bounds the force-and-couple test cannot pass.
+                pitch_sigma: -1.0,
+                max_part_pitch_m: -1.0,
+                ..base
+            },
+        ];
+        for (k, c) in refusals.iter().enumerate() {
+            let limit = c.max_part_reduced_chi_square.max(0.25 * one_red);
+            if k == 6 {
+                // The quarter of the unsplit fit's chi-square still admits them.
+                assert!(limit > part_red);
+                assert_eq!(find_parts(&w, &t, &noise(), c).len(), 2, "{k}");
+                continue;
+            }
+            assert_eq!(find_parts(&w, &t, &noise(), c), vec![0..400], "{k}: {c:?}");
+        }
+        // Each at the slide's own value (halved): split.
+        let accepted = [
+            SplitConfig { min_f: 0.5 * f, ..base },
+            SplitConfig {
+                min_distance_m: 0.5 * d.norm(),
+                ..base
+            },
+            SplitConfig {
+                min_separation_chi2: 0.5 * sep,
+                ..base
+            },
+            SplitConfig {
+                min_reduced_chi_square: 0.5 * one_red,
+                ..base
+            },
+            SplitConfig {
+                min_explained: 0.9,
+                ..base
+            },
+        ];
+        for c in &accepted {
+            assert_eq!(find_parts(&w, &t, &noise(), c), vec![0..200, 200..400], "{c:?}");
+        }
+        // A third point 6 mm from the second: the first split (at the 30 mm
+        // change) leaves a part of two points, explained within a quarter of
+        // the unsplit misfit, that is split again. The middle contact is
+        // longer than the longest gap (0.2 s).
+        let p3 = p2() + Vector3::new(0.006, 0.0, 0.0);
+        let (w, t) = contacts(&[p1(), p2(), p3], &[200, 300, 200], 1000.0, 6);
+        let three = SplitConfig { max_parts: 3, ..base };
+        let parts = find_parts(&w, &t, &noise(), &three);
+        assert_eq!(parts.len(), 3, "{parts:?}");
+        for ((part, truth), p) in parts.iter().zip([0..200, 200..500, 500..700]).zip([p1(), p2(), p3]) {
+            assert!(
+                part.start >= truth.start && part.end <= truth.end && part.len() >= 100,
+                "{parts:?}"
+            );
+            assert_locates(&w[part.clone()], &p);
+        }
+        assert_eq!(find_parts(&w, &t, &noise(), &base).len(), 2);
+    }
+}
