@@ -782,36 +782,43 @@ mod tests {
 
     /// After the running mean, the tracked baseline is an exponential average
     /// of time constant `baseline_secs`: over seeded streams its error has
-    /// the covariance `Σ / baseline_samples()` (±12 %: 2400 degrees of
-    /// freedom, 4 sd).
+    /// the covariance `Σ / baseline_samples()` (±15 %: 1500 degrees of
+    /// freedom, 4 sd), for a long time constant (20 samples: about 40
+    /// behind it) and a short one (2 samples: about 4, where `(2 - α)/α`
+    /// and a formula off by `2α` differ by half).
     #[test]
     fn the_tracked_baseline_has_the_noise_of_its_sample_count() {
-        let config = EventConfig {
-            baseline_secs: 20.0 / RATE,
-            ..EventConfig::default()
-        };
-        let streams = 400;
-        let mut sum_sq = 0.0;
-        let mut counts = Vec::new();
-        let mut rng = crate::test_support::Rng::new(5);
-        for _ in 0..streams {
-            let mut det = EventDetector::new(config, noise()).unwrap();
-            for i in 0..150 {
-                det.push(draw(&mut rng, i, Vector6::zeros()));
+        for (tau_samples, length, seed) in [(20.0, 100, 5), (2.0, 30, 15)] {
+            let config = EventConfig {
+                baseline_secs: tau_samples / RATE,
+                ..EventConfig::default()
+            };
+            let streams = 250;
+            let mut sum_sq = 0.0;
+            let mut counts = Vec::new();
+            let mut rng = crate::test_support::Rng::new(seed);
+            for _ in 0..streams {
+                let mut det = EventDetector::new(config, noise()).unwrap();
+                for i in 0..length {
+                    det.push(draw(&mut rng, i, Vector6::zeros()));
+                }
+                let z = statistic(&det.baseline(), &Wrench::from_vector(&bias()), f64::INFINITY);
+                sum_sq += z * z;
+                counts.push(det.baseline_samples());
             }
-            let z = statistic(&det.baseline(), &Wrench::from_vector(&bias()), f64::INFINITY);
-            sum_sq += z * z;
-            counts.push(det.baseline_samples());
+            let n_eff = counts[0];
+            assert!(counts.iter().all(|c| *c == n_eff));
+            assert!(
+                n_eff > 1.5 * tau_samples && n_eff < 3.0 * tau_samples,
+                "{n_eff}: neither the running mean nor one sample"
+            );
+            let measured = sum_sq / (6.0 * streams as f64);
+            let ratio = measured * n_eff;
+            assert!(
+                (ratio - 1.0).abs() < 0.15,
+                "τ {tau_samples}: variance × n_eff = {ratio} (n_eff {n_eff})"
+            );
         }
-        let n_eff = counts[0];
-        assert!(counts.iter().all(|c| *c == n_eff));
-        assert!(
-            n_eff > 10.0 && n_eff < 150.0,
-            "{n_eff}: neither the running mean nor one sample"
-        );
-        let measured = sum_sq / (6.0 * streams as f64);
-        let ratio = measured * n_eff;
-        assert!((ratio - 1.0).abs() < 0.12, "variance × n_eff = {ratio} (n_eff {n_eff})");
     }
 
     /// Pushes `n` samples of `signal(i)` (whitened units) and returns the

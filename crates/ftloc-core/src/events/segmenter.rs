@@ -1326,7 +1326,7 @@ mod tests {
     /// The same when the rate is measured.
     #[test]
     fn a_press_is_one_event_between_its_quiet_levels() {
-        let samples = stream(2.5, 1, &[0.5, 1.15], |t| press(t, 1.0, 1.3, 8.0));
+        let samples = stream(3.0, 1, &[0.5, 1.65], |t| press(t, 1.5, 1.8, 8.0));
         let config = EventConfig::default();
         let mut seg = Segmenter::new(config, noise(), None, Some(1000.0)).unwrap();
         assert_eq!(seg.rate_hz(), Some(1000.0));
@@ -1341,9 +1341,9 @@ mod tests {
         assert_eq!(out.events.len(), 1, "{:?}", out.summary());
         let e = &out.events[0];
         assert_eq!(e.spikes, 1);
-        assert!((e.t_start - 1.0).abs() < 0.01, "{}", e.t_start);
+        assert!((e.t_start - 1.5).abs() < 0.01, "{}", e.t_start);
         let t_end = e.t_end.unwrap();
-        assert!((t_end - 1.3).abs() < 0.01, "{t_end}");
+        assert!((t_end - 1.8).abs() < 0.01, "{t_end}");
         assert_eq!(e.closed, Some((EndKind::Returned, false, false)));
         // Closed once the quiet level after it is known (0.5 s of quiet).
         assert!(
@@ -1362,16 +1362,19 @@ mod tests {
         let b = e.baseline.unwrap();
         let (before, after) = (b.before.unwrap(), b.after.unwrap());
         assert!(before.end_secs < e.t_start && after.start_secs > t_end, "{b:?}");
-        assert!(before.samples >= 900 && after.samples >= 450, "{b:?}");
+        // At most `baseline_max_secs` (1 s) before, `post_baseline_secs` after.
+        assert_eq!(before.samples, 1000, "{b:?}");
+        assert!(before.start_secs > e.t_start - 1.01, "{b:?}");
+        assert!((after.samples as f64 - 500.0).abs() <= 3.0, "{b:?}");
         for level in [before, after] {
             assert!(off(&seg, &level, &Wrench::default()) < 0.5, "{level:?}");
         }
         // In an event exactly while it is open (the filter's delay of 3).
         for (i, s) in samples.iter().enumerate() {
-            if s.time_secs > e.t_start + 0.01 && s.time_secs < t_end - 0.01 {
+            if s.time_secs > e.t_start + 0.02 && s.time_secs < t_end - 0.01 {
                 assert!(out.in_event[i], "{i}");
             }
-            if s.time_secs < 0.99 || s.time_secs > t_end + 0.03 {
+            if s.time_secs < 1.49 || s.time_secs > t_end + 0.03 {
                 assert!(!out.in_event[i], "{i}");
             }
         }
@@ -1411,13 +1414,16 @@ mod tests {
             let f = Vector3::new(f_hold.x * (1.0 + turn), f_hold.y + 2.0 * turn, f_hold.z) * s;
             Wrench::from_point_force(&point(), &f)
         };
-        let samples = stream(3.0, 2, &[], wrench);
+        let samples = stream(3.0, 2, &[1.5], wrench);
         let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
         let out = segment(&mut seg, &samples);
         let kept = out.kept();
         assert_eq!(kept.len(), 1, "{:?}", out.summary());
         let e = kept[0];
-        assert!(e.held_at.is_some_and(|t| (1.1..1.5).contains(&t)), "{}", e.summary());
+        assert!(e.held_at.is_some_and(|t| (t - 1.15).abs() < 0.01), "{}", e.summary());
+        // The spike during the hold is the held event's.
+        assert_eq!(e.spikes, 1);
+        assert_eq!(out.spikes_outside, 0);
         assert_eq!(e.closed, Some((EndKind::Returned, false, true)));
         assert!(
             (e.t_start - 1.0).abs() < 0.02 && (e.t_end.unwrap() - 1.9).abs() < 0.02,
@@ -1428,17 +1434,21 @@ mod tests {
         let b = e.baseline.unwrap();
         assert!(off(&seg, &b.before.unwrap(), &Wrench::default()) < 0.5);
         assert!(off(&seg, &b.after.unwrap(), &Wrench::default()) < 0.5);
-        // Its samples run from onset to release without a hole.
-        assert!(
-            e.samples.windows(2).all(|w| w[1].time_secs - w[0].time_secs < 1.5e-3),
-            "a gap"
-        );
+        // Its samples: every clean sample from onset to release (the
+        // release's own included).
+        let t_end = e.t_end.unwrap();
+        let want: Vec<&TimedWrench> = out
+            .clean
+            .iter()
+            .filter(|s| s.time_secs >= e.t_start && s.time_secs <= t_end)
+            .collect();
+        assert_eq!(e.samples.iter().collect::<Vec<_>>(), want);
     }
 
     /// A step to a force with a couple (a pitch of 30 mm: a bias jump, or a
-    /// cable that pulls and twists) is no contact holding: the event ends as a shift, closed at once with the level
-    /// before it only, and a press on top of the new level is measured
-    /// against it.
+    /// cable that pulls and twists) is no contact holding: the event ends
+    /// as a shift, closed at once with the level before it only, and a press
+    /// on top of the new level is measured against it.
     #[test]
     fn a_baseline_shift_ends_the_event_and_becomes_the_quiet_level() {
         let twist = Wrench::new(Vector3::new(2.0, 0.0, 0.0), Vector3::new(0.06, 0.0, 0.0));
@@ -1453,7 +1463,8 @@ mod tests {
         let (shift, on_top) = (&out.events[0], &out.events[1]);
         assert_eq!(shift.closed, Some((EndKind::Shifted, false, false)));
         assert!((shift.t_start - 1.0).abs() < 0.01, "{}", shift.summary());
-        assert!(shift.t_end.unwrap() < 1.1, "{}", shift.summary());
+        // It ends where the wrench reaches its new level.
+        assert!((shift.t_end.unwrap() - 1.05).abs() < 0.01, "{}", shift.summary());
         assert!(shift.closed_at < 1.5, "closed when settled: {}", shift.closed_at);
         let b = shift.baseline.unwrap();
         assert!(b.after.is_none());
@@ -1513,6 +1524,71 @@ mod tests {
         let b = e.baseline.unwrap();
         assert!(b.after.is_none());
         assert!(off(&seg, &b.before.unwrap(), &Wrench::default()) < 0.5);
+
+        // A press that ends 10 ms before the stream does: it ends at its
+        // last active sample, the quiet samples after it are not its own.
+        let samples = stream(1.5, 7, &[], |t| press(t, 1.0, 1.49, 8.0));
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 1, "{:?}", out.summary());
+        let e = &out.events[0];
+        assert_eq!(e.closed, Some((EndKind::OpenAtEnd, false, false)));
+        let t_end = e.t_end.unwrap();
+        assert!(t_end < 1.492 && t_end > 1.48, "{}", e.summary());
+        assert_eq!(e.samples.last().map(|s| s.time_secs), Some(t_end));
+    }
+
+    /// Two presses 50 ms apart are two events; the first waits for its
+    /// quiet level after it through the second (500 quiet samples: the 50
+    /// between them and 450 after the second).
+    #[test]
+    fn presses_close_together_are_separate_and_each_gets_its_quiet_levels() {
+        let samples = stream(3.0, 8, &[], |t| press(t, 1.0, 1.3, 8.0) + press(t, 1.35, 1.65, 8.0));
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 2, "{:?}", out.summary());
+        for (e, (t0, t1)) in out.events.iter().zip([(1.0, 1.3), (1.35, 1.65)]) {
+            assert_eq!(e.closed, Some((EndKind::Returned, false, false)), "{}", e.summary());
+            assert!(
+                (e.t_start - t0).abs() < 0.01 && (e.t_end.unwrap() - t1).abs() < 0.01,
+                "{}",
+                e.summary()
+            );
+            let b = e.baseline.unwrap();
+            for level in [b.before.unwrap(), b.after.unwrap()] {
+                assert!(off(&seg, &level, &Wrench::default()) < 0.5, "{level:?}");
+                assert!(
+                    level.end_secs < e.t_start || level.start_secs > e.t_end.unwrap(),
+                    "{level:?}"
+                );
+            }
+            assert!((b.after.unwrap().samples as f64 - 500.0).abs() <= 3.0, "{b:?}");
+        }
+        let first = &out.events[0];
+        assert!((first.closed_at - 2.1).abs() < 0.02, "{}", first.summary());
+    }
+
+    /// Ten taps 60 ms apart: ten events; at most eight wait for their quiet
+    /// level after them, so the oldest is closed (with the quiet samples it
+    /// has) when the ninth ends.
+    #[test]
+    fn a_burst_of_taps_closes_the_oldest_waiting_event_early() {
+        let taps = |t: f64| {
+            (0..10)
+                .map(|k| press(t, 1.0 + 0.06 * k as f64, 1.03 + 0.06 * k as f64, 8.0))
+                .fold(Wrench::default(), |a, b| a + b)
+        };
+        let samples = stream(2.5, 9, &[], taps);
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 10, "{:?}", out.summary());
+        for e in &out.events {
+            assert_eq!(e.closed, Some((EndKind::Returned, false, false)), "{}", e.summary());
+            assert!(e.baseline.unwrap().after.is_some(), "{}", e.summary());
+        }
+        let ninth_end = out.events[8].t_end.unwrap();
+        assert!(out.events[0].closed_at < ninth_end + 0.02, "{:?}", out.summary());
+        assert!(out.events[1].closed_at > ninth_end + 0.02, "{:?}", out.summary());
     }
 
     /// A quiet stream shorter than the rate's warm-up: every sample comes
@@ -1530,6 +1606,13 @@ mod tests {
             .map(|i| TimedWrench::new(i as f64 * 0.25, Wrench::default()))
             .collect();
         assert_eq!(warmup_rate(&slow), 4.0);
+        // The median interval, not the mean: intervals 1, 2, 3, 4, 100 s.
+        let jitter: Vec<TimedWrench> = [0.0, 1.0, 3.0, 6.0, 10.0, 110.0]
+            .iter()
+            .map(|t| TimedWrench::new(*t, Wrench::default()))
+            .collect();
+        assert_eq!(warmup_rate(&jitter), 1.0 / 3.0);
+        assert_eq!(warmup_rate(&jitter[..0]), 1000.0);
         // With a low-pass filter the detector sees the filtered noise.
         let lp = LowPass::first_order(50.0, 1000.0).unwrap();
         let seg = Segmenter::new(EventConfig::default(), noise(), Some(lp), Some(1000.0)).unwrap();

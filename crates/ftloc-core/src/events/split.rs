@@ -361,6 +361,9 @@ mod tests {
             ..SplitConfig::default()
         };
         assert_eq!(find_parts(&w, &t, &noise(), &no_gap), vec![0..400]);
+        // At a block boundary no gap is needed.
+        let (w, t) = contacts(&[p1(), p2()], &[200, 200], 1000.0, 1);
+        assert_eq!(find_parts(&w, &t, &noise(), &no_gap), vec![0..200, 200..400]);
     }
 
     /// At 100 Hz the shortest part is `min_part_samples` (20), not 0.1 s'
@@ -392,6 +395,12 @@ mod tests {
             vec![0..39]
         );
         assert_eq!(find_parts(&[], &[], &noise(), &SplitConfig::default()), vec![0..0]);
+        // Two parts of exactly the shortest length (20 samples at 100 Hz).
+        let (w, t) = contacts(&[p1(), p2()], &[20, 20], 100.0, 8);
+        assert_eq!(
+            find_parts(&w, &t, &noise(), &SplitConfig::default()),
+            vec![0..20, 20..40]
+        );
     }
 
     /// One contact, or a noise model too optimistic for the data (a misfit
@@ -425,7 +434,7 @@ mod tests {
             .max(r.diagnostics.reduced_chi_square());
         let one_red = one.diagnostics.reduced_chi_square();
         assert!(
-            part_red < 2.0 && one_red > 10.0 && sep > 1000.0 && f > 100.0,
+            part_red < 2.0 && one_red > 10.0 && one_red < 150.0 && sep > 1000.0 && f > 100.0,
             "{part_red} {one_red} {sep} {f}"
         );
         let base = SplitConfig::default();
@@ -460,6 +469,12 @@ mod tests {
                 max_part_pitch_m: -1.0,
                 ..base
             },
+            SplitConfig {
+                // Only a pitch of a millionth of its noise would do.
+                pitch_sigma: 1e-6,
+                max_part_pitch_m: -1.0,
+                ..base
+            },
         ];
         for (k, c) in refusals.iter().enumerate() {
             let limit = c.max_part_reduced_chi_square.max(0.25 * one_red);
@@ -488,6 +503,17 @@ mod tests {
             },
             SplitConfig {
                 min_explained: 0.9,
+                ..base
+            },
+            SplitConfig {
+                // The split explains the whole excess of the one-point fit
+                // (its parts fit to their noise) but not its whole χ².
+                min_explained: 0.99,
+                ..base
+            },
+            SplitConfig {
+                // A point part by its pitch's noise alone.
+                max_part_pitch_m: -1.0,
                 ..base
             },
         ];
