@@ -948,7 +948,19 @@ mod tests {
     /// one's last active sample.
     #[test]
     fn the_onset_baseline_is_the_mean_of_the_window_before_it() {
-        let config = EventConfig::default();
+        // A window of 0.1 s (102.4 sample intervals), and one of exactly 100
+        // intervals: its first sample is at `t_onset - baseline_secs` and
+        // belongs to it.
+        for (baseline_secs, first_window) in [(0.1, 102), (100.0 / RATE, 100)] {
+            onset_windows(baseline_secs, first_window);
+        }
+    }
+
+    fn onset_windows(baseline_secs: f64, first_window: usize) {
+        let config = EventConfig {
+            baseline_secs,
+            ..EventConfig::default()
+        };
         let mut det = EventDetector::new(config, noise()).unwrap();
         let signal = |i: usize| match i {
             600..700 => 50.0,
@@ -990,7 +1002,7 @@ mod tests {
                             .count()
                     );
                     if onsets == 1 {
-                        assert_eq!(before.len(), (0.1 * RATE).floor() as usize);
+                        assert_eq!(before.len(), first_window);
                     } else {
                         assert!(before.len() < 70, "{}", before.len());
                     }
@@ -1000,6 +1012,43 @@ mod tests {
             }
         }
         assert_eq!(onsets, 2);
+    }
+
+    /// The backward search goes on while its sum stays within 30 of its
+    /// best: a precursor below the thresholds 15 samples before a step of
+    /// 11 σ (the sum about 5 below zero when it comes, 15 below its best) is
+    /// part of the event; one 45 samples before, past the point where the
+    /// sum has fallen 30 below its best, is not. Noise-free, so the sums
+    /// are exact.
+    #[test]
+    fn the_backward_search_stops_thirty_below_its_best() {
+        for (gap, refined_to_precursor) in [(15, true), (45, false)] {
+            let mut det = EventDetector::new(EventConfig::default(), noise()).unwrap();
+            let precursor = 500 - gap - 8..500 - gap;
+            let mut onset = None;
+            for i in 0..600 {
+                let x = if i >= 500 {
+                    11.0
+                } else if precursor.contains(&i) {
+                    4.0
+                } else {
+                    0.0
+                };
+                let w = TimedWrench::new(
+                    i as f64 / RATE,
+                    Wrench::from_vector(&(bias() + sigmas([x, 0.0, 0.0, 0.0, 0.0, 0.0]))),
+                );
+                if let DetectorStatus::Onset { onset_time_secs, .. } = det.push(w) {
+                    onset = Some(onset_time_secs * RATE);
+                }
+            }
+            let want = if refined_to_precursor {
+                precursor.start as f64
+            } else {
+                500.0
+            };
+            assert_eq!(onset, Some(want), "gap {gap}");
+        }
     }
 
     /// A slow onset (a ramp over 60 ms to 60 σ): the first crossing is
