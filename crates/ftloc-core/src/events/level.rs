@@ -483,6 +483,16 @@ mod tests {
         assert_eq!((after.samples, after.start_secs, after.end_secs), (5, 12.0, 30.0));
         ring.truncate_from(f64::NEG_INFINITY);
         assert!(ring.is_empty());
+        // A full ring whose every sample is at or after the range's end
+        // (here with its newest slot the last of the buffer): no level, and
+        // no slot beyond the held samples is read.
+        let mut full = QuietRing::new(7);
+        for i in 0..7 {
+            full.push(&sample(i as f64, [0.0; 6]));
+        }
+        assert!(full.level(f64::NEG_INFINITY, 0.0, &sigma).is_none());
+        assert_eq!(full.level(f64::NEG_INFINITY, 0.5, &sigma), None);
+        assert_eq!(full.level(f64::NEG_INFINITY, 3.0, &sigma).unwrap().samples, 3);
         ring.push(&sample(40.0, [0.0; 6]));
         ring.clear();
         assert!(ring.is_empty());
