@@ -380,6 +380,9 @@ mod tests {
         // than a part (0.1 s).
         let t: Vec<f64> = t.iter().map(|x| x / 10.0).collect();
         assert_eq!(find_parts(&w, &t, &noise(), &SplitConfig::default()), vec![0..150]);
+        // The rate is the span's, wherever the times start.
+        let late: Vec<f64> = t.iter().map(|x| x + 100.0).collect();
+        assert_eq!(find_parts(&w, &late, &noise(), &SplitConfig::default()), vec![0..150]);
         // Without times (or all at one time), by sample count alone.
         let none: Vec<f64> = vec![0.0; 150];
         assert_eq!(
@@ -425,7 +428,14 @@ mod tests {
             .map(|r| lsq::solve(&WrenchMoments::from_wrenches(&w[r]), &LsqConfig::new(noise())).unwrap())
             .collect();
         let (l, r, one) = (&fits[0], &fits[1], &fits[2]);
-        let f = accepts(one, l, r, &SplitConfig::default()).expect("the slide is accepted");
+        assert!(
+            accepts(one, l, r, &SplitConfig::default()).is_some(),
+            "the slide is accepted"
+        );
+        // The F-statistic of the module docs, from the three fits.
+        let (ld, rd, od) = (&l.diagnostics, &r.diagnostics, &one.diagnostics);
+        let split_chi2 = ld.chi_square + rd.chi_square;
+        let f = ((od.chi_square - split_chi2) / 3.0) / (split_chi2 / (ld.dof + rd.dof));
         let d = l.point.unwrap() - r.point.unwrap();
         let sep = d.dot(&((l.covariance.unwrap() + r.covariance.unwrap()).try_inverse().unwrap() * d));
         let part_red = l
@@ -457,6 +467,12 @@ mod tests {
                 min_explained: 2.0,
                 ..base
             },
+            SplitConfig {
+                // A hundredth more than the whole excess of the one-point
+                // fit: more than the slide explains.
+                min_explained: 1.01,
+                ..base
+            },
             SplitConfig { max_parts: 1, ..base },
             SplitConfig {
                 // Both limits below the parts' own fit.
@@ -478,7 +494,7 @@ mod tests {
         ];
         for (k, c) in refusals.iter().enumerate() {
             let limit = c.max_part_reduced_chi_square.max(0.25 * one_red);
-            if k == 6 {
+            if k == 7 {
                 // The quarter of the unsplit fit's chi-square still admits them.
                 assert!(limit > part_red);
                 assert_eq!(find_parts(&w, &t, &noise(), c).len(), 2, "{k}");
