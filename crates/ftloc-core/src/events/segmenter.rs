@@ -1113,7 +1113,7 @@ fn warmup_rate(samples: &[TimedWrench]) -> f64 {
 mod tests {
     use super::*;
     use crate::test_support::{NoiseSampler, Rng};
-    use nalgebra::Vector3;
+    use nalgebra::{Point3, Vector3};
 
     fn noise() -> NoiseModel {
         NoiseModel::isotropic(0.05, 0.002).unwrap()
@@ -1298,8 +1298,8 @@ mod tests {
             .collect()
     }
 
-    fn point() -> Vector3<f64> {
-        Vector3::new(0.01, -0.02, 0.15)
+    fn point() -> Point3<f64> {
+        Point3::new(0.01, -0.02, 0.15)
     }
 
     /// A press at `point()` from `t0` to `t1`: `peak` N on a half sine, its
@@ -1483,7 +1483,7 @@ mod tests {
         // that level are a point contact at `point()`.
         let diffs: Vec<Wrench> = on_top.samples.iter().map(|s| s.wrench - b.at(s.time_secs)).collect();
         let e = lsq::solve(&WrenchMoments::from_wrenches(&diffs), &LsqConfig::new(noise())).unwrap();
-        assert!(e.nees(&point()).unwrap() < 25.0, "{:?}", e.point);
+        assert!(e.nees(&point()).unwrap() < 25.0, "{:?}", e.point());
     }
 
     /// A stream that starts inside a moving contact: one event from the

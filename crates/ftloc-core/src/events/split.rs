@@ -300,7 +300,7 @@ fn accepts(
 mod tests {
     use super::*;
     use crate::test_support::{NoiseSampler, Rng};
-    use nalgebra::Vector3;
+    use nalgebra::{Point3, Vector3};
 
     fn noise() -> NoiseModel {
         NoiseModel::isotropic(0.05, 0.002).unwrap()
@@ -309,7 +309,7 @@ mod tests {
     /// A 5 N force turning on a 20° cone (one turn in 50 samples) at the
     /// point `points[k]` for the `k`-th stretch of `lengths[k]` samples, with
     /// the model's noise; samples at `rate_hz`.
-    fn contacts(points: &[Vector3<f64>], lengths: &[usize], rate_hz: f64, seed: u64) -> (Vec<Wrench>, Vec<f64>) {
+    fn contacts(points: &[Point3<f64>], lengths: &[usize], rate_hz: f64, seed: u64) -> (Vec<Wrench>, Vec<f64>) {
         let sampler = NoiseSampler::new(&noise());
         let mut rng = Rng::new(seed);
         let mut wrenches = Vec::new();
@@ -325,18 +325,18 @@ mod tests {
         (wrenches, times)
     }
 
-    fn p1() -> Vector3<f64> {
-        Vector3::new(0.0, 0.0, 0.1)
+    fn p1() -> Point3<f64> {
+        Point3::new(0.0, 0.0, 0.1)
     }
 
-    fn p2() -> Vector3<f64> {
-        Vector3::new(0.03, 0.01, 0.1)
+    fn p2() -> Point3<f64> {
+        Point3::new(0.03, 0.01, 0.1)
     }
 
     /// The point of the least squares of a part, against its truth (5 sd).
-    fn assert_locates(wrenches: &[Wrench], truth: &Vector3<f64>) {
+    fn assert_locates(wrenches: &[Wrench], truth: &Point3<f64>) {
         let e = lsq::solve(&WrenchMoments::from_wrenches(wrenches), &LsqConfig::new(noise())).unwrap();
-        assert!(e.nees(truth).unwrap() < 25.0, "{:?} {truth}", e.point);
+        assert!(e.nees(truth).unwrap() < 25.0, "{:?} {truth}", e.point());
     }
 
     /// A slide from one point to another 32 mm away, at a block boundary:
@@ -437,8 +437,13 @@ mod tests {
         let (ld, rd, od) = (&l.diagnostics, &r.diagnostics, &one.diagnostics);
         let split_chi2 = ld.chi_square + rd.chi_square;
         let f = ((od.chi_square - split_chi2) / 3.0) / (split_chi2 / (ld.dof + rd.dof));
-        let d = l.point.unwrap() - r.point.unwrap();
-        let sep = d.dot(&((l.covariance.unwrap() + r.covariance.unwrap()).try_inverse().unwrap() * d));
+        let d = l.point().unwrap() - r.point().unwrap();
+        let sep = d.dot(
+            &((l.covariance().unwrap() + r.covariance().unwrap())
+                .try_inverse()
+                .unwrap()
+                * d),
+        );
         let part_red = l
             .diagnostics
             .reduced_chi_square()
