@@ -394,7 +394,7 @@ fn locate_pass(
     result.noise = locator.noise().map(|n| NoiseJson {
         source: if config.noise.is_some() { "given" } else { "estimated" }.to_owned(),
         force_std_n: n.force_std_n().into(),
-        torque_std_nm: n.torque_std_nm().into(),
+        torque_std_n_m: n.torque_std_n_m().into(),
     });
     result.frame = frame;
     result.warnings = Some(Warning::texts(&warnings));

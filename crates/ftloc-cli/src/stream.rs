@@ -209,7 +209,7 @@ impl Pipeline {
         let floor = |q: f64| q / 12f64.sqrt();
         let wrenches = self.warmup_wrenches(warm);
         let (f, t) = match estimate_noise_from_differences(&wrenches) {
-            Ok(n) => (n.force_std_n(), n.torque_std_nm()),
+            Ok(n) => (n.force_std_n(), n.torque_std_n_m()),
             Err(e) => {
                 let warning = Warning::new(
                     "no_noise_level",
@@ -353,7 +353,7 @@ impl Pipeline {
         match &self.noise {
             Some(n) => json!({
                 "force_std_n": <[f64; 3]>::from(n.force_std_n()),
-                "torque_std_nm": <[f64; 3]>::from(n.torque_std_nm()),
+                "torque_std_nm": <[f64; 3]>::from(n.torque_std_n_m()),
             }),
             None => serde_json::Value::Null,
         }

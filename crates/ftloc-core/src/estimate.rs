@@ -95,7 +95,7 @@ pub struct Diagnostics {
     pub weakest_direction: Vector3<f64>,
     /// Root-mean-square torque residual `|m - p × f|` (N·m) at the estimate
     /// (or on the line, when not observable).
-    pub residual_rms_nm: f64,
+    pub residual_rms_n_m: f64,
     /// Chi-square of the residuals under the noise model.
     pub chi_square: f64,
     /// Degrees of freedom of `chi_square` (`3 n - 3`, weighted).

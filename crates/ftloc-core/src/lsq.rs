@@ -246,7 +246,7 @@ fn solve_impl(
                 min_information,
                 weakest_std_m,
                 weakest_direction,
-                residual_rms_nm: (rss.max(0.0) / m.n_w).sqrt(),
+                residual_rms_n_m: (rss.max(0.0) / m.n_w).sqrt(),
                 chi_square,
                 dof: (3.0 * m.n_w - 3.0).max(0.0),
                 mean_pitch_m,
@@ -964,7 +964,7 @@ mod tests {
     /// nalgebra's general routines (a compact form of
     /// `tests/core_suite/lsq_reference.rs`, here so that the unit tests alone check the
     /// closed-form algebra): `(point, covariance, spread_deg, chi_square,
-    /// residual_rms_nm, mean_pitch_m, weakest_std_m)`.
+    /// residual_rms_n_m, mean_pitch_m, weakest_std_m)`.
     #[allow(clippy::type_complexity)]
     fn by_hand(samples: &[(Wrench, f64)], config: &LsqConfig) -> (Point3<f64>, Matrix3<f64>, f64, f64, f64, f64, f64) {
         let noise = &config.noise;
@@ -1092,7 +1092,7 @@ mod tests {
                 "{case}: chi-square {} vs {chi_square}",
                 d.chi_square
             );
-            assert!(close(d.residual_rms_nm, rms), "{case}: rms");
+            assert!(close(d.residual_rms_n_m, rms), "{case}: rms");
             assert!(close(d.mean_pitch_m, pitch), "{case}: pitch");
             assert!(close(d.weakest_std_m, weakest), "{case}: weakest sd");
             assert!(close(d.min_information, weakest.powi(-2)), "{case}: information");

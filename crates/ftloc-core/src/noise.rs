@@ -29,8 +29,8 @@ impl NoiseModel {
     ///
     /// # Errors
     /// When a standard deviation is not finite or not positive.
-    pub fn isotropic(force_std_n: f64, torque_std_nm: f64) -> Result<Self> {
-        Self::per_axis(Vector3::repeat(force_std_n), Vector3::repeat(torque_std_nm))
+    pub fn isotropic(force_std_n: f64, torque_std_n_m: f64) -> Result<Self> {
+        Self::per_axis(Vector3::repeat(force_std_n), Vector3::repeat(torque_std_n_m))
     }
 
     /// Independent noise with per-axis standard deviations: force (N) and
@@ -38,8 +38,8 @@ impl NoiseModel {
     ///
     /// # Errors
     /// When a standard deviation is not finite or not positive.
-    pub fn per_axis(force_std_n: Vector3<f64>, torque_std_nm: Vector3<f64>) -> Result<Self> {
-        for (name, v) in [("force_std_n", force_std_n), ("torque_std_nm", torque_std_nm)] {
+    pub fn per_axis(force_std_n: Vector3<f64>, torque_std_n_m: Vector3<f64>) -> Result<Self> {
+        for (name, v) in [("force_std_n", force_std_n), ("torque_std_nm", torque_std_n_m)] {
             if let Some(bad) = v.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
                 return Err(CoreError::InvalidConfig {
                     name,
@@ -51,7 +51,7 @@ impl NoiseModel {
         let mut covariance = Matrix6::zeros();
         for i in 0..3 {
             covariance[(i, i)] = force_std_n[i] * force_std_n[i];
-            covariance[(i + 3, i + 3)] = torque_std_nm[i] * torque_std_nm[i];
+            covariance[(i + 3, i + 3)] = torque_std_n_m[i] * torque_std_n_m[i];
         }
         Ok(Self { covariance })
     }
@@ -111,7 +111,7 @@ impl NoiseModel {
     }
 
     /// Per-axis standard deviations of the torque (N·m).
-    pub fn torque_std_nm(&self) -> Vector3<f64> {
+    pub fn torque_std_n_m(&self) -> Vector3<f64> {
         Vector3::new(
             self.covariance[(3, 3)],
             self.covariance[(4, 4)],

@@ -416,7 +416,7 @@ mod tests {
         for s in n.force_std_n().iter() {
             assert!((s / 0.05 - 1.0).abs() < 0.07, "{s}");
         }
-        for s in n.torque_std_nm().iter() {
+        for s in n.torque_std_n_m().iter() {
             assert!((s / 0.002 - 1.0).abs() < 0.07, "{s}");
         }
     }

@@ -306,7 +306,7 @@ pub struct PaperCandidate {
     /// The pair's intersection.
     pub intersection: PairIntersection,
     /// Its score: RMS torque residual (N·m).
-    pub score_nm: f64,
+    pub score_n_m: f64,
 }
 
 /// The source's minimum-error search: the best candidate over the sequential
@@ -327,19 +327,19 @@ pub fn search(wrenches: &[Wrench], config: &PaperConfig) -> Result<Option<PaperC
         let Some(intersection) = intersect_pair(a, b)? else {
             continue;
         };
-        let score_nm = match config.score {
+        let score_n_m = match config.score {
             PaperScore::AllSamples => rms_residual(wrenches, &intersection.point),
             PaperScore::OwnPair => rms_residual(&[*a, *b], &intersection.point),
         };
-        if !score_nm.is_finite() {
+        if !score_n_m.is_finite() {
             continue;
         }
-        if best.is_none_or(|c| score_nm < c.score_nm) {
+        if best.is_none_or(|c| score_n_m < c.score_n_m) {
             best = Some(PaperCandidate {
                 first_index: i,
                 second_index: i + stride,
                 intersection,
-                score_nm,
+                score_n_m,
             });
         }
     }
@@ -406,7 +406,7 @@ pub fn estimate(wrenches: &[Wrench], config: &PaperConfig) -> Result<Estimate> {
     let b = residual_map(&point);
     let bsb = b * s * b.transpose();
     let n_w = moments.weight_sum();
-    d.residual_rms_nm = (bsb.trace().max(0.0) / n_w).sqrt();
+    d.residual_rms_n_m = (bsb.trace().max(0.0) / n_w).sqrt();
     d.chi_square = config
         .noise
         .residual_covariance(&point)
@@ -677,13 +677,13 @@ mod tests {
                 assert_eq!(best.intersection, expected);
                 // Brute force: no sequential pair scores less.
                 let scored: &[Wrench] = if score == PaperScore::AllSamples { &ws } else { &own };
-                assert_relative_eq!(best.score_nm, rms(scored, &expected.point), max_relative = 1e-12);
+                assert_relative_eq!(best.score_n_m, rms(scored, &expected.point), max_relative = 1e-12);
                 for i in 0..ws.len() - stride {
                     let hit = intersect_pair(&ws[i], &ws[i + stride]).unwrap().unwrap();
                     let pair = [ws[i], ws[i + stride]];
                     let sample: &[Wrench] = if score == PaperScore::AllSamples { &ws } else { &pair };
                     assert!(
-                        rms(sample, &hit.point) >= best.score_nm * (1.0 - 1e-12),
+                        rms(sample, &hit.point) >= best.score_n_m * (1.0 - 1e-12),
                         "stride {stride} pair {i}"
                     );
                 }
@@ -760,7 +760,7 @@ mod tests {
         let e = estimate(&ws, &config).unwrap();
         let p = e.point().unwrap();
         assert_eq!(p, best.intersection.point);
-        assert_relative_eq!(e.diagnostics.residual_rms_nm, best.score_nm, max_relative = 1e-9);
+        assert_relative_eq!(e.diagnostics.residual_rms_n_m, best.score_n_m, max_relative = 1e-9);
         let weight = noise.residual_covariance(&p).try_inverse().unwrap();
         let chi_square: f64 = ws
             .iter()

@@ -180,7 +180,7 @@ impl ContactJson {
                 point: estimate.line.point.coords.into(),
                 direction: estimate.line.direction.into(),
             },
-            residual_rms: d.residual_rms_nm,
+            residual_rms: d.residual_rms_n_m,
             peak_force,
             spread_deg: d.spread_deg,
             reduced_chi_square: finite_or_zero(d.reduced_chi_square()),
@@ -319,7 +319,8 @@ pub struct NoiseJson {
     /// Force noise per axis (N).
     pub force_std_n: [f64; 3],
     /// Torque noise per axis (N·m).
-    pub torque_std_nm: [f64; 3],
+    #[serde(rename = "torque_std_nm")]
+    pub torque_std_n_m: [f64; 3],
 }
 
 /// The contacts of a run against a simulator's truth (`--truth`).

@@ -151,14 +151,14 @@ impl SensorModel {
         force_range_n: Vector3<f64>,
         torque_range_n_m: f64,
         force_std_n: f64,
-        torque_std_nm: f64,
+        torque_std_n_m: f64,
     ) -> Self {
         Self {
             name: name.into(),
             description: description.into(),
             rate_hz: 1000.0,
             force_noise_std_n: Vector3::repeat(force_std_n),
-            torque_noise_std_n_m: Vector3::repeat(torque_std_nm),
+            torque_noise_std_n_m: Vector3::repeat(torque_std_n_m),
             counts_per_force: 1_000_000.0,
             counts_per_torque: 1_000_000.0,
             force_range_n,
@@ -169,7 +169,7 @@ impl SensorModel {
             bias_torque_std_n_m: 0.01 * torque_range_n_m,
             // 5 % of the noise per second: a slow thermal drift.
             drift_force_n_per_s: 0.05 * force_std_n,
-            drift_torque_nm_per_s: 0.05 * torque_std_nm,
+            drift_torque_nm_per_s: 0.05 * torque_std_n_m,
             low_pass_hz: None,
             unit_seed: None,
         }

@@ -269,7 +269,7 @@ impl Segmenter {
         let filtered = lowpass.as_ref().map_or(noise, |lp| lp.filtered_noise(&noise));
         let detector = EventDetector::new(config, filtered)?;
         let f = filtered.force_std_n();
-        let m = filtered.torque_std_nm();
+        let m = filtered.torque_std_n_m();
         let empty = TimedWrench::new(0.0, Wrench::default());
         let mut s = Self {
             config,

@@ -109,7 +109,7 @@ impl SpikeFilter {
     /// for a stream with noise `noise`.
     pub fn new(half_width: usize, k: f64, noise: &NoiseModel) -> Self {
         let f = noise.force_std_n();
-        let m = noise.torque_std_nm();
+        let m = noise.torque_std_n_m();
         let sigma = [f.x, f.y, f.z, m.x, m.y, m.z];
         Self {
             half_width: half_width.min(MAX_HALF_WIDTH),

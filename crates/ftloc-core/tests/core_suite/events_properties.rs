@@ -264,7 +264,7 @@ fn median(v: &mut [f64]) -> f64 {
 
 fn sigmas(noise: &NoiseModel) -> [f64; 6] {
     let f = noise.force_std_n();
-    let m = noise.torque_std_nm();
+    let m = noise.torque_std_n_m();
     [f.x, f.y, f.z, m.x, m.y, m.z]
 }
 
@@ -278,9 +278,9 @@ fn check_burst(seed: u64, first: usize, hits: &[Hit], method: Method) -> Result<
         clean.builder.sensor.force_std_n,
         clean.builder.sensor.force_std_n,
         clean.builder.sensor.force_std_n,
-        clean.builder.sensor.torque_std_nm,
-        clean.builder.sensor.torque_std_nm,
-        clean.builder.sensor.torque_std_nm,
+        clean.builder.sensor.torque_std_n_m,
+        clean.builder.sensor.torque_std_n_m,
+        clean.builder.sensor.torque_std_n_m,
     ];
     let mut samples = clean.samples.clone();
     for (k, &(axis, log_size, positive)) in hits.iter().enumerate() {

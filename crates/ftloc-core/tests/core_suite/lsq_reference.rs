@@ -112,7 +112,7 @@ fn reference_solve(moments: &WrenchMoments, config: &LsqConfig) -> Estimate {
             min_information,
             weakest_std_m,
             weakest_direction,
-            residual_rms_nm: (rss.max(0.0) / n_w).sqrt(),
+            residual_rms_n_m: (rss.max(0.0) / n_w).sqrt(),
             chi_square,
             dof: (3.0 * n_w - 3.0).max(0.0),
             mean_pitch_m,
@@ -266,9 +266,9 @@ fn compare(fast: &Estimate, slow: &Estimate, case: &str) {
     );
     close(f.weakest_std_m, s.weakest_std_m, s.weakest_std_m, "weakest_std_m", case);
     close(
-        f.residual_rms_nm,
-        s.residual_rms_nm,
-        s.residual_rms_nm,
+        f.residual_rms_n_m,
+        s.residual_rms_n_m,
+        s.residual_rms_n_m,
         "residual_rms_nm",
         case,
     );

@@ -156,8 +156,8 @@ fn the_search_keeps_the_least_score_over_sequential_pairs() {
                 min = min.min(rms(&hit.point));
             }
         }
-        assert!((best.score_nm - min).abs() <= 1e-12 * min, "stride {stride}");
-        assert!((rms(&best.intersection.point) - best.score_nm).abs() <= 1e-12 * min);
+        assert!((best.score_n_m - min).abs() <= 1e-12 * min, "stride {stride}");
+        assert!((rms(&best.intersection.point) - best.score_n_m).abs() <= 1e-12 * min);
         let estimate = paper::estimate(&ws, &config).unwrap();
         assert_eq!(estimate.point(), Some(best.intersection.point));
     }
@@ -174,5 +174,5 @@ fn the_search_keeps_the_least_score_over_sequential_pairs() {
         .sum::<f64>()
         / 2.0)
         .sqrt();
-    assert!((own_rms - best.score_nm).abs() <= 1e-12 * own_rms.max(1e-300));
+    assert!((own_rms - best.score_n_m).abs() <= 1e-12 * own_rms.max(1e-300));
 }

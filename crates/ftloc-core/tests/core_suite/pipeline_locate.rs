@@ -282,8 +282,8 @@ fn the_estimated_noise_is_close_to_the_truth_and_gives_the_same_events() {
     for s in estimated.force_std_n().iter() {
         assert!((s / sensor.force_std_n - 1.0).abs() < 0.2, "{s}");
     }
-    for s in estimated.torque_std_nm().iter() {
-        assert!((s / sensor.torque_std_nm - 1.0).abs() < 0.2, "{s}");
+    for s in estimated.torque_std_n_m().iter() {
+        assert!((s / sensor.torque_std_n_m - 1.0).abs() < 0.2, "{s}");
     }
     let given = one(
         &samples,
@@ -392,7 +392,7 @@ fn extra_noise_during_contact_is_flagged_and_the_covariance_scaled() {
         for s in samples.iter_mut() {
             if log.contact_wrench(s.time_secs).force.norm() > 0.0 {
                 s.wrench.torque +=
-                    Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 3.0 * sensor.torque_std_nm;
+                    Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * 3.0 * sensor.torque_std_n_m;
             }
         }
         let config = LocateConfig {

@@ -201,7 +201,7 @@ fn contacts_on_a_moving_wrist_are_located_from_imu_or_pose_data() {
         let imu_force = if imu { p.mass_kg * 0.02 } else { 0.0 };
         let noise = ftloc_core::NoiseModel::isotropic(
             (sensor.force_std_n.powi(2) + imu_force.powi(2)).sqrt(),
-            (sensor.torque_std_nm.powi(2) + (p.com_m.norm() * imu_force).powi(2)).sqrt(),
+            (sensor.torque_std_n_m.powi(2) + (p.com_m.norm() * imu_force).powi(2)).sqrt(),
         )
         .unwrap();
         let mut est = StreamingEstimator::new(StreamingConfig::new(noise).with_payload(tool())).unwrap();

@@ -105,7 +105,7 @@ fn calibration_recovers_the_payload_from_noisy_static_poses() {
                 fit.std_torque_bias_n_m[i]
             );
             assert!(fit.std_force_bias_n[i] < sensor.force_std_n);
-            assert!(fit.std_torque_bias_n_m[i] < sensor.torque_std_nm);
+            assert!(fit.std_torque_bias_n_m[i] < sensor.torque_std_n_m);
         }
         assert!((got.mass_kg - truth.mass_kg).abs() < 4.0 * fit.std_mass_kg);
         // Residuals: the noise of a pose mean.

@@ -43,7 +43,7 @@ pub struct Sensor {
     /// Force noise σ (N).
     pub force_std_n: f64,
     /// Torque noise σ (N·m).
-    pub torque_std_nm: f64,
+    pub torque_std_n_m: f64,
     /// Constant bias.
     pub bias: Wrench,
 }
@@ -54,7 +54,7 @@ impl Default for Sensor {
         Self {
             rate_hz: 1000.0,
             force_std_n: 0.05,
-            torque_std_nm: 0.002,
+            torque_std_n_m: 0.002,
             bias: Wrench::new(Vector3::new(1.5, -2.0, 4.0), Vector3::new(0.08, -0.05, 0.02)),
         }
     }
@@ -63,14 +63,14 @@ impl Default for Sensor {
 impl Sensor {
     /// The true noise model.
     pub fn noise(&self) -> NoiseModel {
-        NoiseModel::isotropic(self.force_std_n, self.torque_std_nm).unwrap()
+        NoiseModel::isotropic(self.force_std_n, self.torque_std_n_m).unwrap()
     }
 
     /// One noise draw.
     pub fn draw(&self, rng: &mut Rng) -> Wrench {
         Wrench::new(
             Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * self.force_std_n,
-            Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * self.torque_std_nm,
+            Vector3::new(rng.gaussian(), rng.gaussian(), rng.gaussian()) * self.torque_std_n_m,
         )
     }
 

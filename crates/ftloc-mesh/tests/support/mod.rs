@@ -26,7 +26,7 @@ pub fn straight_push(point: Point3<f64>, force: Vector3<f64>, noise: Matrix6<f64
                 min_information: 0.0,
                 weakest_std_m: f64::INFINITY,
                 weakest_direction: line.direction,
-                residual_rms_nm: 0.0,
+                residual_rms_n_m: 0.0,
                 chi_square: 0.0,
                 dof: 2997.0,
                 mean_pitch_m: 0.0,

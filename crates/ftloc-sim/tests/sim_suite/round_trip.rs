@@ -86,7 +86,7 @@ fn the_parallel_scenario_gives_only_a_line() {
     };
     let results = locate_all(&out.samples, &config).unwrap();
     assert_eq!(results.len(), 2);
-    let (sf, sm) = (noise.force_std_n().max(), noise.torque_std_nm().max());
+    let (sf, sm) = (noise.force_std_n().max(), noise.torque_std_n_m().max());
     for (r, e) in results.iter().zip(&out.truth.events) {
         assert!(r.estimate.point().is_none(), "a point was invented for parallel forces");
         // The line still passes near the truth point: within 6 sigma of the
