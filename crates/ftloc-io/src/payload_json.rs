@@ -89,7 +89,7 @@ impl PayloadJson {
     pub fn to_payload(&self) -> Result<Payload, &'static str> {
         Ok(Payload {
             mass_kg: self.mass_kg.ok_or("mass_kg")?,
-            com_m: Vector3::from(self.com_m.ok_or("com_m")?),
+            com_m: nalgebra::Point3::from(self.com_m.ok_or("com_m")?),
             force_bias_n: Vector3::from(self.force_bias_n.ok_or("force_bias_n")?),
             torque_bias_n_m: Vector3::from(self.torque_bias_n_m.ok_or("torque_bias_nm")?),
             gravity_world: Vector3::from(self.gravity_world),
@@ -373,7 +373,7 @@ mod tests {
     fn contract_example_parses() {
         let p = parse_payload("p.json", FULL).unwrap();
         assert_eq!(p.mass_kg, 0.85);
-        assert_eq!(p.com_m, Vector3::new(0.004, -0.003, 0.065));
+        assert_eq!(p.com_m, nalgebra::Point3::new(0.004, -0.003, 0.065));
         assert_eq!(p.torque_bias_n_m, Vector3::new(0.01, 0.0, -0.02));
         assert_eq!(p.gravity_world, Vector3::new(0.0, 0.0, -9.81));
     }

@@ -406,7 +406,7 @@ mod tests {
     fn tool() -> Payload {
         Payload {
             mass_kg: 1.3,
-            com_m: Vector3::new(0.006, -0.004, 0.078),
+            com_m: nalgebra::Point3::new(0.006, -0.004, 0.078),
             force_bias_n: Vector3::new(0.1, -0.2, 0.3),
             torque_bias_n_m: Vector3::new(0.01, 0.0, -0.02),
             gravity_world: crate::payload::STANDARD_GRAVITY_WORLD,
@@ -419,7 +419,7 @@ mod tests {
     /// `θ = (m, m c, I_o (xx, xy, xz, yy, yz, zz), f_b, τ_b)`.
     fn theta(p: &Payload) -> SVector<f64, P> {
         let io = p.inertia_about_origin().expect("inertia");
-        let mc = p.com_m * p.mass_kg;
+        let mc = p.com_m.coords * p.mass_kg;
         let mut t = SVector::<f64, P>::zeros();
         t[0] = p.mass_kg;
         t.fixed_rows_mut::<3>(1).copy_from(&mc);

@@ -601,7 +601,7 @@ impl DynamicCalibration {
             |r: usize| Vector3::new(cov[(r, r)], cov[(r + 1, r + 1)], cov[(r + 2, r + 2)]).map(|v| v.max(0.0).sqrt());
         let payload = Payload {
             mass_kg: if has(Group::Mass) { mass.max(0.0) } else { 0.0 },
-            com_m: com,
+            com_m: com.into(),
             force_bias_n: if has(Group::ForceBias) {
                 v3(10)
             } else {
@@ -758,7 +758,7 @@ mod tests {
     fn tool() -> Payload {
         Payload {
             mass_kg: 1.2,
-            com_m: Vector3::new(0.01, -0.005, 0.07),
+            com_m: nalgebra::Point3::new(0.01, -0.005, 0.07),
             force_bias_n: Vector3::new(0.3, -0.2, 0.5),
             torque_bias_n_m: Vector3::new(0.01, 0.02, -0.015),
             gravity_world: STANDARD_GRAVITY_WORLD,

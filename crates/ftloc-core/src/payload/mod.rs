@@ -48,7 +48,7 @@ pub mod block_means;
 pub mod dynamic;
 pub mod static_poses;
 
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3};
 
 pub use static_poses::{
     PayloadFit, ShortStretches, StaticPose, StaticPoseConfig, StaticPoseFinder, calibrate, find_static_poses,
@@ -79,7 +79,7 @@ pub struct Payload {
     /// Tool mass (kg), `>= 0`.
     pub mass_kg: f64,
     /// Centre of mass in the sensor frame (m).
-    pub com_m: Vector3<f64>,
+    pub com_m: Point3<f64>,
     /// Force reading with no load (N, sensor frame).
     pub force_bias_n: Vector3<f64>,
     /// Torque reading with no load (N·m, sensor frame).
@@ -97,7 +97,7 @@ impl Default for Payload {
     fn default() -> Self {
         Self {
             mass_kg: 0.0,
-            com_m: Vector3::zeros(),
+            com_m: Point3::origin(),
             force_bias_n: Vector3::zeros(),
             torque_bias_n_m: Vector3::zeros(),
             gravity_world: STANDARD_GRAVITY_WORLD,
@@ -125,7 +125,7 @@ impl Payload {
                 reason: "a mass must be >= 0",
             });
         }
-        ensure_finite(&self.com_m, "payload com_m")?;
+        ensure_finite(&self.com_m.coords, "payload com_m")?;
         ensure_finite(&self.force_bias_n, "payload force_bias_n")?;
         ensure_finite(&self.torque_bias_n_m, "payload torque_bias_nm")?;
         ensure_finite(&self.gravity_world, "payload gravity_world")?;
@@ -169,7 +169,7 @@ impl Payload {
     /// biases plus its gravito-inertial wrench. Without an inertia tensor the
     /// `I α + ω × I ω` terms are left out.
     pub fn inertial_wrench(&self, k: &Kinematics) -> Wrench {
-        let c = self.com_m;
+        let c = self.com_m.coords;
         let (w, alpha) = (k.angular_velocity_in_sensor, k.angular_acceleration_in_sensor);
         let load = self.mass_kg * (k.gravito_inertial_in_sensor - alpha.cross(&c) - w.cross(&w.cross(&c)));
         let mut torque = self.torque_bias_n_m + c.cross(&load);
@@ -182,7 +182,7 @@ impl Payload {
     /// The inertia tensor about the sensor origin,
     /// `I_o = I_c + m (|c|² I - c cᵀ)` (parallel axes), when known.
     pub fn inertia_about_origin(&self) -> Option<Matrix3<f64>> {
-        let c = self.com_m;
+        let c = self.com_m.coords;
         self.inertia_kgm2
             .map(|i| i + self.mass_kg * (Matrix3::identity() * c.norm_squared() - c * c.transpose()))
     }

@@ -576,7 +576,7 @@ fn payload_fit(
     };
     let payload = Payload {
         mass_kg,
-        com_m,
+        com_m: com_m.into(),
         force_bias_n: Vector3::new(force.theta[1], force.theta[2], force.theta[3]),
         torque_bias_n_m: Vector3::new(torque.theta[3], torque.theta[4], torque.theta[5]),
         gravity_world,
@@ -608,7 +608,7 @@ mod tests {
     fn payload() -> Payload {
         Payload {
             mass_kg: 0.85,
-            com_m: Vector3::new(0.004, -0.003, 0.065),
+            com_m: nalgebra::Point3::new(0.004, -0.003, 0.065),
             force_bias_n: Vector3::new(0.1, -0.2, 0.3),
             torque_bias_n_m: Vector3::new(0.01, 0.0, -0.02),
             gravity_world: STANDARD_GRAVITY_WORLD,

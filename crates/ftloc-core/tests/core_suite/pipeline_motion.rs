@@ -20,7 +20,7 @@ use pipeline_common::{CHI2_3_Q9999, Contact, Rng, Sensor};
 fn tool() -> Payload {
     Payload {
         mass_kg: 1.4,
-        com_m: Vector3::new(0.01, -0.006, 0.08),
+        com_m: Point3::new(0.01, -0.006, 0.08),
         force_bias_n: Vector3::new(0.4, -0.3, 0.6),
         torque_bias_n_m: Vector3::new(0.02, -0.01, 0.015),
         gravity_world: STANDARD_GRAVITY_WORLD,
@@ -103,7 +103,7 @@ fn the_payload_model_is_newton_euler() {
     let p = tool();
     let motion = Motion { amplitude: 1.0 };
     let i_c = p.inertia_kgm2.unwrap();
-    let com_world = |t: f64| motion.position(t) + motion.rotation(t) * p.com_m;
+    let com_world = |t: f64| motion.position(t) + motion.rotation(t) * p.com_m.coords;
     let omega_world = |t: f64| motion.rotation(t) * motion.kinematics(t).angular_velocity_in_sensor;
     let momentum = |t: f64| {
         let r = motion.rotation(t).to_rotation_matrix();
@@ -120,7 +120,10 @@ fn the_payload_model_is_newton_euler() {
         let torque_about_com_world = -dh;
         let f = r.inverse_transform_vector(&f_world);
         let tau_com = r.inverse_transform_vector(&torque_about_com_world);
-        let expected = Wrench::new(p.force_bias_n + f, p.torque_bias_n_m + tau_com + p.com_m.cross(&f));
+        let expected = Wrench::new(
+            p.force_bias_n + f,
+            p.torque_bias_n_m + tau_com + p.com_m.coords.cross(&f),
+        );
         let model = p.inertial_wrench(&motion.kinematics(t));
         assert!(
             (model.to_vector() - expected.to_vector()).norm() < 1e-4,
@@ -201,7 +204,7 @@ fn contacts_on_a_moving_wrist_are_located_from_imu_or_pose_data() {
         let imu_force = if imu { p.mass_kg * 0.02 } else { 0.0 };
         let noise = ftloc_core::NoiseModel::isotropic(
             (sensor.force_std_n.powi(2) + imu_force.powi(2)).sqrt(),
-            (sensor.torque_std_n_m.powi(2) + (p.com_m.norm() * imu_force).powi(2)).sqrt(),
+            (sensor.torque_std_n_m.powi(2) + (p.com_m.coords.norm() * imu_force).powi(2)).sqrt(),
         )
         .unwrap();
         let mut est = StreamingEstimator::new(StreamingConfig::new(noise).with_payload(tool())).unwrap();

@@ -13,7 +13,7 @@ use pipeline_common::*;
 fn payload() -> Payload {
     Payload {
         mass_kg: 0.85,
-        com_m: Vector3::new(0.004, -0.003, 0.065),
+        com_m: nalgebra::Point3::new(0.004, -0.003, 0.065),
         force_bias_n: Vector3::new(0.1, -0.2, 0.3),
         torque_bias_n_m: Vector3::new(0.01, 0.0, -0.02),
         gravity_world: STANDARD_GRAVITY_WORLD,
@@ -197,7 +197,7 @@ fn compensation_is_the_reading_minus_the_gravity_wrench() {
     let w = p.wrench_in_sensor(&UnitQuaternion::identity());
     let weight = Vector3::new(0.0, 0.0, -9.80665 * 0.85);
     assert!((w.force - (p.force_bias_n + weight)).norm() < 1e-12);
-    assert!((w.torque - (p.torque_bias_n_m + p.com_m.cross(&weight))).norm() < 1e-12);
+    assert!((w.torque - (p.torque_bias_n_m + p.com_m.coords.cross(&weight))).norm() < 1e-12);
     // Upside down: the weight reverses in the sensor frame.
     let flipped = p.wrench_in_sensor(&UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0));
     assert!((flipped.force - (p.force_bias_n - weight)).norm() < 1e-12);

@@ -33,7 +33,7 @@ fn core_payload(out: &SimOutput) -> CorePayload {
     let p = &out.truth.payload;
     CorePayload {
         mass_kg: p.mass_kg,
-        com_m: Vector3::from(p.com_m),
+        com_m: nalgebra::Point3::from(p.com_m),
         force_bias_n: Vector3::zeros(),
         torque_bias_n_m: Vector3::zeros(),
         gravity_world: Vector3::from(p.gravity_world),
