@@ -1133,6 +1133,9 @@ mod tests {
         merged_into: Option<EventId>,
         closed: Option<(EndKind, bool, bool)>,
         closed_at: f64,
+        /// The detector's time when `Opened` and `Ended` were drained.
+        opened_at: f64,
+        ended_at: f64,
         baseline: Option<BaselineModel>,
         spikes: usize,
     }
@@ -1205,6 +1208,7 @@ mod tests {
                         t_start,
                         samples,
                         open_at_start,
+                        opened_at: now,
                         ..Event::default()
                     });
                 }
@@ -1241,6 +1245,7 @@ mod tests {
                     e.samples.retain(|s| s.time_secs <= t_end);
                     e.t_end = Some(t_end);
                     e.ended = Some(kind);
+                    e.ended_at = now;
                 }
                 Notice::Closed {
                     id,
@@ -1465,7 +1470,14 @@ mod tests {
         assert!((shift.t_start - 1.0).abs() < 0.01, "{}", shift.summary());
         // It ends where the wrench reaches its new level.
         assert!((shift.t_end.unwrap() - 1.05).abs() < 0.01, "{}", shift.summary());
-        assert!(shift.closed_at < 1.5, "closed when settled: {}", shift.closed_at);
+        // Closed once the new level has held for about `settle_secs` (0.2 s:
+        // three parts of 67 samples at 1 kHz; the last samples of the ramp
+        // are within the noise of the level), not before.
+        assert!(
+            shift.closed_at > 1.05 + 0.15 && shift.closed_at < 1.35,
+            "closed when settled: {}",
+            shift.closed_at
+        );
         let b = shift.baseline.unwrap();
         assert!(b.after.is_none());
         assert!(off(&seg, &b.before.unwrap(), &Wrench::default()) < 0.5);
@@ -1593,6 +1605,65 @@ mod tests {
 
     /// A quiet stream shorter than the rate's warm-up: every sample comes
     /// out at the end, at the rate of its median interval; no event.
+    /// The rate-dependent sizes (`configure`): the settle time is
+    /// `settle_secs`, capped at the look-back buffer (three parts of at
+    /// most a third of it); a stream that starts in contact is decided on
+    /// its first 50 ms, and on at least 24 samples (three parts of 8) at low
+    /// rates; the spike filter's delay is `⌊spike_max_secs · rate⌋` samples
+    /// (at least 1, at most `spike_max_samples`); the rate comes from the
+    /// first 16 samples' intervals when it is not given.
+    #[test]
+    fn the_sizes_follow_the_rate_and_the_settings() {
+        let twist = Wrench::new(Vector3::new(2.0, 0.0, 0.0), Vector3::new(0.06, 0.0, 0.0));
+        let shift = |t: f64| twist * ((t - 1.0) / 0.05).clamp(0.0, 1.0);
+        let samples = stream(2.5, 11, &[], shift);
+        // 0.6 s asked, a buffer of 300 samples: three parts of 100.
+        let config = EventConfig {
+            settle_secs: 0.6,
+            max_lookback_samples: 300,
+            ..EventConfig::default()
+        };
+        let mut seg = Segmenter::new(config, noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 1, "{:?}", out.summary());
+        let e = &out.events[0];
+        assert_eq!(e.closed, Some((EndKind::Shifted, false, false)));
+        assert!(e.closed_at > 1.05 + 0.25 && e.closed_at < 1.05 + 0.4, "{}", e.summary());
+
+        // Starting in contact: decided after 50 samples at 1 kHz, 24 at 250 Hz.
+        let moving = |t: f64| {
+            let f = Vector3::new((25.0 * t).cos(), (25.0 * t).sin(), -2.0).normalize() * 6.0;
+            Wrench::from_point_force(&point(), &f)
+        };
+        for (rate, decided_after) in [(1000.0, 50), (250.0, 24)] {
+            let samples: Vec<TimedWrench> = stream(0.5, 12, &[], moving)
+                .into_iter()
+                .filter(|s| ((s.time_secs * rate).round() - s.time_secs * rate).abs() < 1e-6)
+                .collect();
+            let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(rate)).unwrap();
+            let out = segment(&mut seg, &samples);
+            let e = &out.events[0];
+            assert!(e.open_at_start, "{}", e.summary());
+            let expected = samples[decided_after - 1].time_secs;
+            assert!((e.opened_at - expected).abs() < 1e-9, "{rate} Hz: {}", e.summary());
+            assert_eq!(e.samples.len(), samples.len(), "{rate} Hz: every sample is the event's");
+        }
+
+        // The spike filter's delay and the measured rate.
+        for (rate, delay) in [(1000.0, 3), (400.0, 2), (250.0, 1)] {
+            let samples: Vec<TimedWrench> = (0..40)
+                .map(|i| TimedWrench::new(i as f64 / rate, Wrench::default()))
+                .collect();
+            let mut seg = Segmenter::new(EventConfig::default(), noise(), None, None).unwrap();
+            let out = segment(&mut seg, &samples);
+            assert!((seg.rate_hz().unwrap() - rate).abs() < 1e-6, "{rate} Hz");
+            assert_eq!(seg.delay_samples(), delay, "{rate} Hz");
+            assert!(out.events.is_empty());
+            let given = Segmenter::new(EventConfig::default(), noise(), None, Some(rate)).unwrap();
+            assert_eq!(given.delay_samples(), delay, "{rate} Hz, given");
+        }
+    }
+
     #[test]
     fn a_short_stream_is_measured_and_passed_through() {
         let samples = stream(0.01, 6, &[], |_| Wrench::default());
@@ -1613,6 +1684,24 @@ mod tests {
             .collect();
         assert_eq!(warmup_rate(&jitter), 1.0 / 3.0);
         assert_eq!(warmup_rate(&jitter[..0]), 1000.0);
+        // No sample: no rate, no event, and finishing again changes nothing.
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, None).unwrap();
+        assert!(segment(&mut seg, &[]).events.is_empty());
+        assert_eq!(seg.rate_hz(), None);
+        assert!(seg.finish_next().is_none() && seg.pop_notice().is_none());
+        assert_eq!(seg.rate_hz(), None);
+        // 30 ms inside a moving contact (shorter than the 50 ms start
+        // check): decided at the end, one event open at both ends.
+        let moving = |t: f64| {
+            let f = Vector3::new((25.0 * t).cos(), (25.0 * t).sin(), -2.0).normalize() * 6.0;
+            Wrench::from_point_force(&point(), &f)
+        };
+        let samples = stream(0.03, 13, &[], moving);
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, None).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 1, "{:?}", out.summary());
+        assert_eq!(out.events[0].closed, Some((EndKind::OpenAtEnd, true, false)));
+        assert_eq!(out.events[0].samples.len(), 30);
         // With a low-pass filter the detector sees the filtered noise.
         let lp = LowPass::first_order(50.0, 1000.0).unwrap();
         let seg = Segmenter::new(EventConfig::default(), noise(), Some(lp), Some(1000.0)).unwrap();
