@@ -33,7 +33,9 @@ pub struct EventConfig {
     pub baseline_secs: f64,
     /// Capacity of the detector's ring buffer of recent samples (onset
     /// refinement, the samples handed back with an onset, the settle
-    /// window); `>= 2`. Default 2048 (0.29 s at 7 kHz, 2 s at 1 kHz).
+    /// window); `>= 2` for the detector alone, `>= 24` for the
+    /// [`super::Segmenter`] (its settle window lies in it). Default 2048
+    /// (0.29 s at 7 kHz, 2 s at 1 kHz).
     pub max_lookback_samples: usize,
     /// Longest quiet stretch, on each side of an event, from which its
     /// baselines are estimated (robustly). Default 1 s.

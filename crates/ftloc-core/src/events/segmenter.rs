@@ -39,7 +39,7 @@ use super::detector::{DetectorStatus, EventDetector};
 use super::level::{BaselineModel, HUBER_EFFICIENCY, Level, MIN_LEVEL_SAMPLES, QuietRing, huber_level};
 use super::spikes::{Filtered, SpikeFilter};
 use super::stationarity::{MIN_PART_SAMPLES, Stationarity};
-use crate::error::Result;
+use crate::error::{CoreError, Result};
 use crate::lsq::{self, LsqConfig};
 use crate::moments::WrenchMoments;
 use crate::noise::NoiseModel;
@@ -52,6 +52,9 @@ pub type EventId = u64;
 
 /// Samples buffered to measure the sample rate when it is not given.
 const RATE_WARMUP_SAMPLES: usize = 16;
+/// Smallest look-back buffer the segmenter takes: its settle window (three
+/// parts of at least [`MIN_PART_SAMPLES`]) must fit in it.
+pub const MIN_LOOKBACK_SAMPLES: usize = 3 * MIN_PART_SAMPLES;
 /// Length of the start check (s): a stream whose first samples are not
 /// stationary starts inside a contact.
 const START_CHECK_SECS: f64 = 0.05;
@@ -201,6 +204,18 @@ struct Held {
     served: bool,
 }
 
+/// The level a stretch of an event settled at (see
+/// [`Segmenter::settled_level`]).
+#[derive(Debug, Clone, Copy)]
+struct Settled {
+    /// Its robust (Huber) level.
+    wrench: Wrench,
+    /// Effective sample count of that level.
+    effective_samples: f64,
+    /// Time (s) of its first sample.
+    start_secs: f64,
+}
+
 /// An ended event waiting for its after-level.
 #[derive(Debug, Clone, Copy)]
 struct Pending {
@@ -263,9 +278,19 @@ impl Segmenter {
     /// (otherwise measured from the first samples).
     ///
     /// # Errors
-    /// Invalid settings, or a noise covariance the detector cannot whiten.
+    /// Invalid settings (here also a `max_lookback_samples` below
+    /// [`MIN_LOOKBACK_SAMPLES`]), or a noise covariance the detector cannot
+    /// whiten.
     pub fn new(config: EventConfig, noise: NoiseModel, lowpass: Option<LowPass>, rate_hz: Option<f64>) -> Result<Self> {
         config.validate()?;
+        if config.max_lookback_samples < MIN_LOOKBACK_SAMPLES {
+            return Err(CoreError::InvalidConfig {
+                name: "max_lookback_samples",
+                value: config.max_lookback_samples.to_string(),
+                reason: "must be at least 24 for event segmentation (the settle window, three parts of at least 8 \
+                         samples, lies in the look-back buffer)",
+            });
+        }
         let filtered = lowpass.as_ref().map_or(noise, |lp| lp.filtered_noise(&noise));
         let detector = EventDetector::new(config, filtered)?;
         let f = filtered.force_std_n();
@@ -548,8 +573,9 @@ impl Segmenter {
                 self.quiet.push(x);
             }
             if let Some(level) = self.quiet.level(f64::NEG_INFINITY, f64::INFINITY, &self.sigma) {
+                // The onset refinement may look back to the stream's start.
                 self.detector
-                    .rebase(&level.wrench, level.effective_samples, first.time_secs - 1.0);
+                    .rebase(&level.wrench, level.effective_samples, f64::NEG_INFINITY);
             }
             return;
         }
@@ -663,9 +689,10 @@ impl Segmenter {
         if !self.detector.in_candidate() {
             self.quiet.push(s);
         }
-        if let Some(h) = self.held.as_mut() {
+        if let Some(h) = &self.held {
+            // (Its moments stay those of the way in: the hold test, the only
+            // reader of an event's moments, is over for a held event.)
             let id = h.event.id;
-            h.event.moments.push(&(s.wrench - h.event.reference));
             self.notify(Notice::Sample {
                 id,
                 sample: *s,
@@ -751,21 +778,14 @@ impl Segmenter {
         };
         self.stationarity.reset();
         let whitening = *self.detector.whitening();
-        let mut taken: usize = 0;
         for x in self.detector.recent(lookback) {
             let u = x.wrench - reference;
             a.moments.push(&u);
             self.stationarity.push(&(whitening * u.to_vector()));
-            taken += 1;
         }
         let taken_from = self.held.map(|h| h.event.id);
         if let Some(h) = self.held.as_mut() {
             h.served = true;
-            // Those samples had been given to the held event (all but the
-            // newest, which is the current one).
-            for x in self.detector.recent(lookback).take(taken.saturating_sub(1)) {
-                h.event.moments.remove_weighted(&(x.wrench - h.event.reference), 1.0);
-            }
         }
         self.active = Some(a);
         self.notify(Notice::Opened {
@@ -797,29 +817,18 @@ impl Segmenter {
         );
     }
 
-    /// The settled level of the newest `n` samples.
-    fn settled_level(&mut self, n: usize) -> Option<Level> {
+    /// The settled level of the newest `n` samples (at least 3 of them).
+    fn settled_level(&mut self, n: usize) -> Option<Settled> {
         let samples: usize = n.min(self.config.max_lookback_samples);
         if samples < 3 {
             return None;
         }
-        let mut time_sum = 0.0;
-        let (mut first, mut last) = (f64::NAN, f64::NAN);
-        for (i, x) in self.detector.recent(samples).enumerate() {
-            time_sum += x.time_secs;
-            if i == 0 {
-                first = x.time_secs;
-            }
-            last = x.time_secs;
-        }
+        let start_secs = self.detector.recent(samples).next()?.time_secs;
         let level = huber_level(self.detector.recent(samples), &self.sigma);
-        Some(Level {
+        Some(Settled {
             wrench: Wrench::from_vector(&level),
-            samples,
             effective_samples: HUBER_EFFICIENCY * samples as f64,
-            time_secs: time_sum / samples as f64,
-            start_secs: first,
-            end_secs: last,
+            start_secs,
         })
     }
 
@@ -1012,7 +1021,7 @@ impl Segmenter {
     /// The hold test: does the settled level's offset from the pre-contact
     /// level pass through the event's point (module docs of
     /// [`crate::events`])?
-    fn holds(&self, a: &Active, level: &Level) -> bool {
+    fn holds(&self, a: &Active, level: &Settled) -> bool {
         let Ok(estimate) = lsq::solve(&a.moments, &LsqConfig::new(self.noise)) else {
             return false;
         };
@@ -1396,9 +1405,18 @@ mod tests {
     }
 
     /// A press that holds still for 0.5 s and is then released: one event,
-    /// held, its release merged into it, closed as a return.
+    /// held, its release merged into it, closed as a return. The same on
+    /// top of a sensor bias (the event's moments are of the differences
+    /// from the level before it).
     #[test]
     fn a_press_and_hold_is_one_event_until_its_release() {
+        let bias = Wrench::new(Vector3::new(30.0, -20.0, 50.0), Vector3::new(1.0, 0.5, -2.0));
+        for (seed, bias) in [(2, Wrench::default()), (21, bias)] {
+            press_and_hold(seed, bias);
+        }
+    }
+
+    fn press_and_hold(seed: u64, bias: Wrench) {
         let f_hold = Vector3::new(0.4, 0.0, -1.0).normalize() * 6.0;
         let wrench = |t: f64| {
             let s = if (1.0..1.15).contains(&t) {
@@ -1417,9 +1435,9 @@ mod tests {
                 (1.0 - s) * (30.0 * t).sin()
             };
             let f = Vector3::new(f_hold.x * (1.0 + turn), f_hold.y + 2.0 * turn, f_hold.z) * s;
-            Wrench::from_point_force(&point(), &f)
+            Wrench::from_point_force(&point(), &f) + bias
         };
-        let samples = stream(3.0, 2, &[1.5], wrench);
+        let samples = stream(3.0, seed, &[1.5], wrench);
         let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
         let out = segment(&mut seg, &samples);
         let kept = out.kept();
@@ -1437,8 +1455,8 @@ mod tests {
         );
         assert!(out.events.len() == 1 || out.events.iter().any(|x| x.merged_into == Some(e.id)));
         let b = e.baseline.unwrap();
-        assert!(off(&seg, &b.before.unwrap(), &Wrench::default()) < 0.5);
-        assert!(off(&seg, &b.after.unwrap(), &Wrench::default()) < 0.5);
+        assert!(off(&seg, &b.before.unwrap(), &bias) < 0.5);
+        assert!(off(&seg, &b.after.unwrap(), &bias) < 0.5);
         // Its samples: every clean sample from onset to release (the
         // release's own included).
         let t_end = e.t_end.unwrap();
@@ -1598,6 +1616,12 @@ mod tests {
             assert_eq!(e.closed, Some((EndKind::Returned, false, false)), "{}", e.summary());
             assert!(e.baseline.unwrap().after.is_some(), "{}", e.summary());
         }
+        // The baselines of the last closed events stay available after
+        // their notices, each its own.
+        for e in &out.events {
+            assert_eq!(seg.closed_baseline(e.id), e.baseline, "{}", e.summary());
+        }
+        assert_eq!(seg.closed_baseline(99), None);
         let ninth_end = out.events[8].t_end.unwrap();
         assert!(out.events[0].closed_at < ninth_end + 0.02, "{:?}", out.summary());
         assert!(out.events[1].closed_at > ninth_end + 0.02, "{:?}", out.summary());
@@ -1605,6 +1629,41 @@ mod tests {
 
     /// A quiet stream shorter than the rate's warm-up: every sample comes
     /// out at the end, at the rate of its median interval; no event.
+    /// The start check covers the first 50 ms whole: a stream that starts
+    /// in a contact released within 25 ms starts in an event (ended by the
+    /// return), and a press 0.2 s after a quiet start has its onset there.
+    #[test]
+    fn the_start_check_covers_the_first_50_ms() {
+        let release = |t: f64| {
+            let load = 6.0 * (1.0 - t / 0.025).max(0.0);
+            let f = Vector3::new((25.0 * t).cos(), (25.0 * t).sin(), -2.0).normalize() * load;
+            Wrench::from_point_force(&point(), &f)
+        };
+        let samples = stream(1.0, 14, &[], release);
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 1, "{:?}", out.summary());
+        let e = &out.events[0];
+        assert!(e.open_at_start && e.t_start == 0.0, "{}", e.summary());
+        assert_eq!(e.closed, Some((EndKind::Returned, true, false)));
+        assert!(e.t_end.unwrap() < 0.1, "{}", e.summary());
+
+        let samples = stream(1.0, 15, &[], |t| press(t, 0.2, 0.5, 8.0));
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 1, "{:?}", out.summary());
+        let e = &out.events[0];
+        // The onset refined back to the press's start (to the sample: the
+        // first sample over the threshold is 2 ms later here), which a
+        // quiet start lets it look back to.
+        assert!(
+            !e.open_at_start && e.t_start > 0.19 && e.t_start <= 0.2005,
+            "{}",
+            e.summary()
+        );
+        assert!((e.t_end.unwrap() - 0.5).abs() < 0.01, "{}", e.summary());
+    }
+
     /// The rate-dependent sizes (`configure`): the settle time is
     /// `settle_secs`, capped at the look-back buffer (three parts of at
     /// most a third of it); a stream that starts in contact is decided on
@@ -1629,6 +1688,26 @@ mod tests {
         let e = &out.events[0];
         assert_eq!(e.closed, Some((EndKind::Shifted, false, false)));
         assert!(e.closed_at > 1.05 + 0.25 && e.closed_at < 1.05 + 0.4, "{}", e.summary());
+        // The smallest buffer that holds the settle window still ends the
+        // shift, at its own settle time; a smaller one is refused by name.
+        let config = EventConfig {
+            max_lookback_samples: MIN_LOOKBACK_SAMPLES,
+            ..EventConfig::default()
+        };
+        let mut seg = Segmenter::new(config, noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 1, "{:?}", out.summary());
+        let e = &out.events[0];
+        assert_eq!(e.closed, Some((EndKind::Shifted, false, false)), "{}", e.summary());
+        assert!(e.closed_at > 1.05 && e.closed_at < 1.05 + 0.1, "{}", e.summary());
+        let config = EventConfig {
+            max_lookback_samples: MIN_LOOKBACK_SAMPLES - 1,
+            ..EventConfig::default()
+        };
+        match Segmenter::new(config, noise(), None, None) {
+            Err(CoreError::InvalidConfig { name, .. }) => assert_eq!(name, "max_lookback_samples"),
+            other => panic!("{:?}", other.map(|_| ())),
+        }
 
         // Starting in contact: decided after 50 samples at 1 kHz, 24 at 250 Hz.
         let moving = |t: f64| {
@@ -1671,6 +1750,18 @@ mod tests {
         let out = segment(&mut seg, &samples);
         assert!(out.events.is_empty());
         assert_eq!(seg.recent(100).count(), 10);
+        let custom = EventConfig {
+            settle_secs: 0.3,
+            ..EventConfig::default()
+        };
+        let other = Segmenter::new(custom, noise(), None, None).unwrap();
+        assert_eq!(other.config(), &custom);
+        // The newest samples, newest first: the recent ones reversed.
+        let newest: Vec<TimedWrench> = seg.newest(4).copied().collect();
+        let mut recent: Vec<TimedWrench> = seg.recent(4).copied().collect();
+        recent.reverse();
+        assert_eq!(newest, recent);
+        assert_eq!(newest[0], samples[9]);
         assert!((seg.rate_hz().unwrap() - 1000.0).abs() < 1e-6);
         assert_eq!(warmup_rate(&samples[..1]), 1000.0);
         let slow: Vec<TimedWrench> = (0..5)
