@@ -224,8 +224,10 @@ impl SpikeFilter {
         let need = n / 2 + 1;
         let mut close = 1;
         for d in 1..=if self.quiet_run { self.half_width } else { 0 } {
+            // (`c - d` is at least `lo` when `c >= d`, and wraps to an
+            // index past `hi` when `c < d`.)
             for j in [c.wrapping_sub(d), c + d] {
-                if j < lo || j >= hi {
+                if j >= hi {
                     continue;
                 }
                 let y = self.row(j);
@@ -482,5 +484,89 @@ mod tests {
                 "h {h}"
             );
         }
+    }
+
+    /// The decisions of a filter over `rows` (one stream, flushed).
+    fn decisions(filter: &mut SpikeFilter, rows: &[[f64; 6]]) -> Vec<bool> {
+        let mut got = Vec::new();
+        for (i, r) in rows.iter().enumerate() {
+            let w = Wrench::new(Vector3::new(r[0], r[1], r[2]), Vector3::new(r[3], r[4], r[5]));
+            got.extend(filter.push(&TimedWrench::new(i as f64, w)));
+        }
+        got.extend(std::iter::from_fn(|| filter.flush()));
+        got.iter().map(|f| matches!(f, Filtered::Spike(_))).collect()
+    }
+
+    /// The cases the long mixed stream above does not reach: spikes in
+    /// the first and last samples (truncated windows, of even length too),
+    /// a spike on all six axes at once (an electrical glitch), a new
+    /// stream after a flush whose first samples sit at the old stream's
+    /// level, and a sample exactly `k σ` from the median (kept: the rule
+    /// is strict). The plain rule decides each.
+    #[test]
+    fn the_ends_of_a_stream_glitches_on_every_axis_and_the_threshold() {
+        let noise = NoiseModel::isotropic(0.05, 0.002).unwrap();
+        let sigma = [0.05, 0.05, 0.05, 0.002, 0.002, 0.002];
+        let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+        let mut quiet = |n: usize| -> Vec<[f64; 6]> {
+            (0..n)
+                .map(|_| std::array::from_fn(|a| sigma[a] * rng.normal()))
+                .collect()
+        };
+        let spike = |r: &mut [f64; 6], axes: std::ops::Range<usize>| {
+            for a in axes {
+                r[a] += 100.0 * sigma[a];
+            }
+        };
+        for h in 1..=MAX_HALF_WIDTH {
+            for at in [0, 1, 2, 3, 20, 36, 37, 38, 39] {
+                for axes in [0..1, 4..5, 0..6] {
+                    let mut rows = quiet(40);
+                    spike(&mut rows[at], axes.clone());
+                    let expected = hampel_reference(&rows, h, 6.0, &sigma);
+                    let got = decisions(&mut SpikeFilter::new(h, 6.0, &noise), &rows);
+                    assert_eq!(got, expected, "h {h}, spike at {at} on {axes:?}");
+                    if at >= h.min(2) && at + h.min(2) < 40 {
+                        assert!(got[at], "h {h}, spike at {at} on {axes:?} found");
+                    }
+                }
+            }
+            // A stream at 5 N on x, flushed, then one that starts quiet
+            // with a 5 N spike: the old samples are no part of the window.
+            let mut filter = SpikeFilter::new(h, 6.0, &noise);
+            let mut old = quiet(40);
+            for r in &mut old {
+                r[0] += 5.0;
+            }
+            decisions(&mut filter, &old);
+            let mut rows = quiet(40);
+            rows[0][0] += 5.0;
+            rows[1][0] += 5.0 * f64::from(u8::from(h >= 2));
+            let expected = hampel_reference(&rows, h, 6.0, &sigma);
+            assert_eq!(decisions(&mut filter, &rows), expected, "h {h}, after a flush");
+        }
+        // Exactly at the threshold: median 0, MAD 1 (the local scale
+        // 1.4826 above σ), |x - med| = k · 1.4826 · MAD as the filter
+        // computes it: kept; one step of the floating point above: flagged.
+        let t = 6.0 * (MAD_TO_SIGMA * 1.0);
+        for (x, flagged) in [(t, false), (t.next_up(), true)] {
+            let mut rows = vec![[0.0; 6]; 9];
+            for (i, v) in [0.0, 0.0, -1.0, 1.0, x, 0.0, 1.0, -1.0, 0.0].into_iter().enumerate() {
+                rows[i][0] = v;
+            }
+            let got = decisions(&mut SpikeFilter::new(4, 6.0, &noise), &rows);
+            assert_eq!(got[4], flagged, "x = {x}");
+            assert_eq!(got, hampel_reference(&rows, 4, 6.0, &sigma), "x = {x}");
+        }
+        // A window of four at the stream's start, whose median is the mean
+        // of its middle two (0.2 here, not 0.4): x = 3.3 is 3.1 from it,
+        // over 6 σ = 3.
+        let coarse = NoiseModel::isotropic(0.5, 0.5).unwrap();
+        let mut rows = vec![[0.0; 6]; 9];
+        rows[0][0] = 3.3;
+        rows[3][0] = 0.4;
+        let got = decisions(&mut SpikeFilter::new(3, 6.0, &coarse), &rows);
+        assert_eq!(got, hampel_reference(&rows, 3, 6.0, &[0.5; 6]));
+        assert!(got[0] && got.iter().filter(|f| **f).count() == 1, "{got:?}");
     }
 }
