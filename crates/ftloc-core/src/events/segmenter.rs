@@ -426,9 +426,9 @@ impl Segmenter {
         let half_width = SpikeFilter::half_width_for(c.spike_max_samples, c.spike_max_secs, Some(rate_hz));
         self.spikes = SpikeFilter::new(half_width, c.spike_sigma, &self.raw_noise);
         let cap = c.max_lookback_samples;
-        let part = ((c.settle_secs * rate_hz / 3.0).round() as usize)
-            .max(MIN_PART_SAMPLES)
-            .min((cap / 3).max(MIN_PART_SAMPLES));
+        // (`set_part` caps the part at the stationarity's capacity, a third
+        // of the look-back buffer.)
+        let part = ((c.settle_secs * rate_hz / 3.0).round() as usize).max(MIN_PART_SAMPLES);
         self.stationarity.set_part(part);
         self.start_samples = ((START_CHECK_SECS * rate_hz).round() as usize)
             .max(3 * MIN_PART_SAMPLES)
@@ -439,9 +439,10 @@ impl Segmenter {
     /// Feeds one sample (finite, in time order: see
     /// [`crate::sample::SampleCheck`]). Returns the clean sample that came
     /// out of the spike filter, if any; drain [`Self::pop_notice`] after it.
-    ///
-    /// # Errors
-    /// None today; reserved for estimator errors of the hold test.
+    /// When the rate is measured (not given), the first 16 samples are held
+    /// until it is known and then filtered at once: only the last clean
+    /// one of them is returned (the events see them all), and a stream of
+    /// fewer than 16 returns only the clean samples of [`Self::finish_next`].
     pub fn push(&mut self, sample: &Sample) -> Option<TimedWrench> {
         self.push_timed(&TimedWrench::from(sample))
     }
@@ -648,14 +649,9 @@ impl Segmenter {
         for x in self.detector.recent(tail + 1).take(tail) {
             self.quiet.push(x);
         }
-        // Quiet tracking resumes from the robust level before the event (the
-        // detector's own reference comes from a short window).
-        if let Some(level) = &a.pre
-            && level.samples >= MIN_REFERENCE_SAMPLES
-        {
-            let since = self.detector.last_time_secs().min(t_end);
-            self.detector.rebase(&level.wrench, level.effective_samples, since);
-        }
+        // Quiet tracking resumes from the robust level before the event: the
+        // detector's end resumed it from its reference, which `open` set to
+        // that level (with at least MIN_REFERENCE_SAMPLES behind it).
         self.push_pending(Pending {
             id: a.id,
             quiet_samples: tail,
@@ -1145,6 +1141,10 @@ mod tests {
         /// The detector's time when `Opened` and `Ended` were drained.
         opened_at: f64,
         ended_at: f64,
+        /// The detector's baseline (its reference, during the event) after
+        /// the sample that opened it, and after the one that ended it.
+        level_at_open: Wrench,
+        level_at_end: Wrench,
         baseline: Option<BaselineModel>,
         spikes: usize,
     }
@@ -1218,6 +1218,7 @@ mod tests {
                         samples,
                         open_at_start,
                         opened_at: now,
+                        level_at_open: seg.detector().baseline(),
                         ..Event::default()
                     });
                 }
@@ -1255,6 +1256,7 @@ mod tests {
                     e.t_end = Some(t_end);
                     e.ended = Some(kind);
                     e.ended_at = now;
+                    e.level_at_end = seg.detector().baseline();
                 }
                 Notice::Closed {
                     id,
@@ -1378,6 +1380,14 @@ mod tests {
         assert!(before.end_secs < e.t_start && after.start_secs > t_end, "{b:?}");
         // At most `baseline_max_secs` (1 s) before, `post_baseline_secs` after.
         assert_eq!(before.samples, 1000, "{b:?}");
+        // The detector's reference during the event, and its quiet level
+        // right after it, are that robust level of 1000 samples, not its
+        // own mean of the 0.1 s before the onset (about 0.25 whitened off).
+        let (at_open, at_end) = (
+            off(&seg, &before, &e.level_at_open),
+            off(&seg, &before, &e.level_at_end),
+        );
+        assert!(at_open < 1e-9 && at_end < 0.05, "{at_open} {at_end}");
         assert!(before.start_secs > e.t_start - 1.01, "{b:?}");
         assert!((after.samples as f64 - 500.0).abs() <= 3.0, "{b:?}");
         for level in [before, after] {
@@ -1662,6 +1672,79 @@ mod tests {
             e.summary()
         );
         assert!((e.t_end.unwrap() - 0.5).abs() < 0.01, "{}", e.summary());
+    }
+
+    /// An event waiting for its quiet level after it is closed with the
+    /// quiet level it has when a new level settles (a baseline shift 0.2 s
+    /// after it: its after-level is the old quiet level, from its first
+    /// quiet sample on), and when the log pauses for longer than five times
+    /// `post_baseline_secs` (at the first sample after the pause).
+    #[test]
+    fn a_waiting_event_closes_at_a_shift_and_after_a_pause() {
+        let twist = Wrench::new(Vector3::new(2.0, 0.0, 0.0), Vector3::new(0.06, 0.0, 0.0));
+        let wrench = |t: f64| press(t, 1.0, 1.3, 8.0) + twist * ((t - 1.5) / 0.05).clamp(0.0, 1.0);
+        let samples = stream(2.5, 16, &[], wrench);
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 2, "{:?}", out.summary());
+        let (a, shift) = (&out.events[0], &out.events[1]);
+        assert_eq!(a.closed, Some((EndKind::Returned, false, false)), "{}", a.summary());
+        assert_eq!(
+            shift.closed,
+            Some((EndKind::Shifted, false, false)),
+            "{}",
+            shift.summary()
+        );
+        assert!(a.closed_at < 1.8 && a.closed_at >= shift.closed_at, "{}", a.summary());
+        let after = a.baseline.unwrap().after.unwrap();
+        assert!(off(&seg, &after, &Wrench::default()) < 0.5, "{after:?}");
+        let t_end = a.t_end.unwrap();
+        assert!(
+            (after.start_secs - (t_end + 1e-3)).abs() < 1e-9,
+            "{after:?} {}",
+            a.summary()
+        );
+        assert!(after.end_secs < 1.5, "{after:?}");
+
+        // A pause from 10.4 s to 13 s, 2.7 s after the press's end.
+        let samples: Vec<TimedWrench> = stream(14.0, 17, &[], |t| press(t, 10.0, 10.3, 8.0))
+            .into_iter()
+            .filter(|s| !(10.4..13.0).contains(&s.time_secs))
+            .collect();
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 1, "{:?}", out.summary());
+        let e = &out.events[0];
+        assert!((e.closed_at - 13.0).abs() < 0.01, "{}", e.summary());
+        let after = e.baseline.unwrap().after.unwrap();
+        assert!(after.end_secs <= 13.0 && after.samples < 110, "{after:?}");
+    }
+
+    /// A stream that starts inside a moving contact stays one event when
+    /// the wrench passes back by its first level for a while (the
+    /// detector, whose reference is that level, sees a return there): it
+    /// ends at the release, not at the pass.
+    #[test]
+    fn a_start_in_contact_ends_at_the_release_not_at_its_first_level() {
+        let f0 = Vector3::new(0.0, 0.0, -6.0);
+        let wrench = |t: f64| {
+            let f = if t < 0.01 || (0.1..0.15).contains(&t) {
+                f0
+            } else if t < 0.5 {
+                let a = 0.6 * (40.0 * (t - 0.01)).sin();
+                Vector3::new(6.0 * a.sin(), 3.0 * a, -6.0 * a.cos())
+            } else {
+                f0 * (1.0 - (t - 0.5) / 0.05).max(0.0)
+            };
+            Wrench::from_point_force(&point(), &f)
+        };
+        let samples = stream(1.5, 18, &[], wrench);
+        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let out = segment(&mut seg, &samples);
+        assert_eq!(out.events.len(), 1, "{:?}", out.summary());
+        let e = &out.events[0];
+        assert!(e.open_at_start, "{}", e.summary());
+        assert!(e.t_end.unwrap() > 0.5 && e.t_end.unwrap() < 0.6, "{}", e.summary());
     }
 
     /// The rate-dependent sizes (`configure`): the settle time is
