@@ -142,6 +142,9 @@ fn contacts_come_back_over_dds_to_cyclone() {
     assert_eq!(summary["contacts"], 3);
     assert_eq!(summary["published_contacts"], 3);
     assert_eq!(summary["stopped"], "interrupted");
+    // A clean press warns of nothing; the lists are there, as in `ftloc live`'s summary.
+    assert_eq!(summary["warnings"], serde_json::json!([]), "{summary}");
+    assert_eq!(summary["warning_details"], serde_json::json!([]), "{summary}");
 }
 
 #[test]

@@ -744,7 +744,7 @@ pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
     let streaming_secs = first_arrival.map_or(0.0, |t| t.elapsed().as_secs_f64());
     let (n, sum, max) = sink.close_latency;
     let motion_summary = (args.payload.is_some()).then(|| motion.summary(&join, pipeline.uncompensated()));
-    sink.out.summary(json!({
+    sink.out.summary(pipeline.with_warnings(json!({
         "received": counters.received,
         "accepted": pipeline.samples,
         "lost": counters.lost,
@@ -776,7 +776,7 @@ pub fn run(args: Ros2Args, settings: Settings) -> anyhow::Result<()> {
         "domain_id": settings.domain_id,
         "discovery": settings.range,
         "source": format!("ros2://{topic}"),
-    }))
+    })))
 }
 
 /// The samples whose motion is settled, through the pipeline.
