@@ -67,6 +67,37 @@ impl WrenchMoments {
         self.count += 1;
     }
 
+    /// The sums of the samples `k` with `weights[k] > 0` of a wrench set
+    /// given as rows `[f; m]` (`rows[k]`; at least as many as `weights`), in
+    /// order of `k`.
+    ///
+    /// The same floating-point operations in the same order as
+    /// [`Self::push_weighted`] of each such sample, so [`Self::second_moment`],
+    /// [`Self::first_moment`], [`Self::weight_sum`] and [`Self::count`] are
+    /// equal bit for bit; faster, as the sums stay in registers and only the
+    /// upper triangle of the second moment is summed (the lower one mirrors
+    /// it).
+    ///
+    /// # Panics
+    /// When `rows` is shorter than `weights`.
+    pub fn from_weighted_rows(rows: &[[f64; 6]], weights: &[f64]) -> Self {
+        let rows = &rows[..weights.len()];
+        let (upper, first, weight_sum, count) = weighted_sums(rows, weights);
+        let mut second = Matrix6::zeros();
+        for j in 0..6 {
+            for i in 0..=j {
+                second[(i, j)] = upper[j][i];
+                second[(j, i)] = upper[j][i];
+            }
+        }
+        Self {
+            weight_sum,
+            count,
+            first: Vector6::from_row_slice(&first),
+            second,
+        }
+    }
+
     /// Removes a sample previously added with weight `weight` (sliding
     /// windows). Exact up to rounding.
     pub fn remove_weighted(&mut self, wrench: &Wrench, weight: f64) {
@@ -196,6 +227,104 @@ impl WrenchMoments {
     }
 }
 
+/// Upper triangle of `Σ ω v vᵀ` by column (`[j][i]` for `i ≤ j`; the rest
+/// unspecified), `Σ ω v`, `Σ ω` and the count, over the rows of weight > 0
+/// (see [`WrenchMoments::from_weighted_rows`]): `S_ij += (ω v_j) v_i`, the
+/// operations of nalgebra's `ger` in [`WrenchMoments::push_weighted`].
+#[cfg(target_arch = "x86_64")]
+fn weighted_sums(rows: &[[f64; 6]], weights: &[f64]) -> ([[f64; 6]; 6], [f64; 6], f64, usize) {
+    // SAFETY: SSE2 is part of the x86_64 baseline, always available.
+    unsafe { weighted_sums_sse2(rows, weights) }
+}
+
+/// [`weighted_sums`] with SSE2 (two f64 lanes).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse2")]
+fn weighted_sums_sse2(rows: &[[f64; 6]], weights: &[f64]) -> ([[f64; 6]; 6], [f64; 6], f64, usize) {
+    use std::arch::x86_64::{
+        __m128d, _mm_add_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_setzero_pd, _mm_storeu_pd, _mm_unpackhi_pd,
+        _mm_unpacklo_pd,
+    };
+    // Each lane does one product and one sum of the scalar formula, so the
+    // results are those of the scalar code bit for bit. Column `j` of the
+    // upper triangle is rows `0..=j`, summed as pairs of rows (`s[j][p]` is
+    // rows `2p, 2p + 1` of column `j`, the second one of a last pair below
+    // the diagonal when `j` is even).
+    let zero = _mm_setzero_pd();
+    let mut s: [[__m128d; 3]; 6] = [[zero; 3]; 6];
+    let mut first = [zero; 3];
+    let mut weight_sum = 0.0;
+    let mut count = 0usize;
+    for (row, &weight) in rows.iter().zip(weights) {
+        // The callers' `ω > 0` (NaN: skipped).
+        if weight <= 0.0 || weight.is_nan() {
+            continue;
+        }
+        // SAFETY: each load reads two of the row's six f64.
+        let v = unsafe {
+            [
+                _mm_loadu_pd(row.as_ptr()),
+                _mm_loadu_pd(row.as_ptr().add(2)),
+                _mm_loadu_pd(row.as_ptr().add(4)),
+            ]
+        };
+        let w = _mm_set1_pd(weight);
+        let wv = [_mm_mul_pd(w, v[0]), _mm_mul_pd(w, v[1]), _mm_mul_pd(w, v[2])];
+        for p in 0..3 {
+            let lo = _mm_unpacklo_pd(wv[p], wv[p]);
+            let hi = _mm_unpackhi_pd(wv[p], wv[p]);
+            let (j0, j1) = (2 * p, 2 * p + 1);
+            for q in 0..=p {
+                s[j0][q] = _mm_add_pd(s[j0][q], _mm_mul_pd(lo, v[q]));
+                s[j1][q] = _mm_add_pd(s[j1][q], _mm_mul_pd(hi, v[q]));
+            }
+            first[p] = _mm_add_pd(first[p], wv[p]);
+        }
+        weight_sum += weight;
+        count += 1;
+    }
+    let mut upper = [[0.0; 6]; 6];
+    for (j, (column, pairs)) in upper.iter_mut().zip(&s).enumerate() {
+        for (p, &pair) in pairs.iter().enumerate().take(j / 2 + 1) {
+            // SAFETY: stores two f64 into rows 2p, 2p + 1 ≤ 5 of the column.
+            unsafe { _mm_storeu_pd(column.as_mut_ptr().add(2 * p), pair) };
+        }
+    }
+    let mut first_out = [0.0; 6];
+    for (p, &pair) in first.iter().enumerate() {
+        // SAFETY: stores two f64 into entries 2p, 2p + 1 ≤ 5.
+        unsafe { _mm_storeu_pd(first_out.as_mut_ptr().add(2 * p), pair) };
+    }
+    (upper, first_out, weight_sum, count)
+}
+
+/// [`weighted_sums`] in plain scalar code (targets without SSE2's `x86_64`).
+#[cfg(not(target_arch = "x86_64"))]
+fn weighted_sums(rows: &[[f64; 6]], weights: &[f64]) -> ([[f64; 6]; 6], [f64; 6], f64, usize) {
+    let mut upper = [[0.0; 6]; 6];
+    let mut first = [0.0; 6];
+    let mut weight_sum = 0.0;
+    let mut count = 0usize;
+    for (v, &weight) in rows.iter().zip(weights) {
+        // The callers' `ω > 0` (NaN: skipped).
+        if weight <= 0.0 || weight.is_nan() {
+            continue;
+        }
+        let wv = v.map(|x| weight * x);
+        for j in 0..6 {
+            for i in 0..=j {
+                upper[j][i] += wv[j] * v[i];
+            }
+        }
+        for i in 0..6 {
+            first[i] += wv[i];
+        }
+        weight_sum += weight;
+        count += 1;
+    }
+    (upper, first, weight_sum, count)
+}
+
 /// [`WrenchMoments`] of `u = w - r` with the time sums that subtracting a
 /// linearly interpolated baseline needs (see
 /// [`crate::events::BaselineModel`]): with `τ = t - t₀`, also `Σω τ u`,
@@ -289,6 +418,48 @@ impl TimedMoments {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn the_sums_of_rows_equal_pushing_bit_for_bit() {
+        // Wide-ranging values and weights (some zero, negative, NaN: skipped
+        // as `push_weighted`'s callers skip them), 50 000 samples.
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let n = 50_000;
+        let mut rows = Vec::with_capacity(n);
+        let mut weights = Vec::with_capacity(n);
+        let mut pushed = WrenchMoments::new();
+        for k in 0..n {
+            let v: [f64; 6] = std::array::from_fn(|a| next() * 10f64.powi((a as i32 + k as i32) % 7 - 3));
+            let weight = match k % 11 {
+                0 => 0.0,
+                1 => -0.5,
+                2 => f64::NAN,
+                3 => 1.0,
+                _ => next() + 0.5,
+            };
+            if weight > 0.0 {
+                pushed.push_weighted(&Wrench::from_vector(&Vector6::from_row_slice(&v)), weight);
+            }
+            rows.push(v);
+            weights.push(weight);
+        }
+        let summed = WrenchMoments::from_weighted_rows(&rows, &weights);
+        let bits = |m: &WrenchMoments| {
+            let mut b: Vec<u64> = m.second_moment().iter().map(|x| x.to_bits()).collect();
+            b.extend(m.first_moment().iter().map(|x| x.to_bits()));
+            b.push(m.weight_sum().to_bits());
+            b
+        };
+        assert_eq!(bits(&summed), bits(&pushed));
+        assert_eq!(summed.count(), pushed.count());
+        assert_eq!(summed.second_moment(), summed.second);
+    }
 
     #[test]
     fn sums_match_direct_accumulation() {

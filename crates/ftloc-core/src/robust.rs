@@ -23,7 +23,7 @@
 //! 3. **Local refit**: generalised least squares ([`lsq::solve`]) on the
 //!    consensus set.
 //! 4. **IRLS**: weights `ωᵢ = ψ(dᵢ)/dᵢ` of the loss at the current point,
-//!    accumulated with [`WrenchMoments::push_weighted`], solved by
+//!    accumulated with [`crate::moments::WrenchMoments::push_weighted`], solved by
 //!    [`lsq::solve`] (GLS and errors-in-variables correction included), until
 //!    the point moves less than 1e-12 m (relative) or
 //!    [`RobustConfig::irls_iterations`].
@@ -89,6 +89,9 @@
 //! * A. Bicchi, J. K. Salisbury, D. L. Brock, "Contact sensing from force
 //!   measurements", IJRR 12(3), 1993.
 
+mod columns;
+
+use columns::CandidateColumns;
 use ftloc_seeded::SplitMix64;
 use nalgebra::{Matrix3, Point3, SymmetricEigen, Vector3};
 
@@ -96,7 +99,6 @@ use crate::error::{CoreError, Result};
 use crate::estimate::{Estimate, PointFix};
 use crate::line::{LineOfAction, MIN_FORCE_N, closest_points};
 use crate::lsq;
-use crate::moments::WrenchMoments;
 use crate::noise::NoiseModel;
 use crate::wrench::{Wrench, skew};
 
@@ -278,12 +280,13 @@ pub fn estimate(wrenches: &[Wrench], config: &RobustConfig) -> Result<RobustEsti
         return Err(CoreError::TooFewSamples { needed: 2, got: n });
     }
     let candidates = usable_samples(wrenches, config);
+    let mut cols = CandidateColumns::new(wrenches, &candidates);
     let mut weights = vec![0.0; n];
-    let start = ransac(wrenches, &candidates, config);
-    consensus_weights(wrenches, &candidates, start.as_ref(), config, &mut weights)?;
-    let mut fit = weighted_solve(wrenches, &weights, &config.lsq)?;
-    let point = irls(wrenches, &candidates, config, &mut weights, &mut fit)?;
-    inlier_refit(wrenches, &candidates, point, config, &mut weights, &mut fit)?;
+    let start = ransac(&mut cols, config);
+    consensus_weights(&mut cols, start.as_ref(), config, &mut weights)?;
+    let mut fit = weighted_solve(&mut cols, &weights, &config.lsq)?;
+    let point = irls(&mut cols, config, &mut weights, &mut fit)?;
+    inlier_refit(&mut cols, point, config, &mut weights, &mut fit)?;
     let mut estimate = match fit {
         Some(e) => e,
         // Too few weighted samples left: fall back to every usable sample.
@@ -291,13 +294,13 @@ pub fn estimate(wrenches: &[Wrench], config: &RobustConfig) -> Result<RobustEsti
             for &i in &candidates {
                 weights[i] = 1.0;
             }
-            weighted_solve(wrenches, &weights, &config.lsq)?.ok_or(CoreError::TooFewSamples {
+            weighted_solve(&mut cols, &weights, &config.lsq)?.ok_or(CoreError::TooFewSamples {
                 needed: 2,
                 got: candidates.len(),
             })?
         }
     };
-    let inliers = count_inliers(wrenches, &candidates, &weights, &estimate, config)?;
+    let inliers = count_inliers(&mut cols, &weights, &estimate, config)?;
     with_sandwich_covariance(&mut estimate, wrenches, &weights, config)?;
     Ok(RobustEstimate {
         estimate,
@@ -316,12 +319,17 @@ fn usable_samples(wrenches: &[Wrench], config: &RobustConfig) -> Vec<usize> {
         .filter(|&i| wrenches[i].force.norm() >= MIN_FORCE_N)
         .collect();
     if let Some(gate) = config.pitch_chi2 {
-        let passing = candidates
+        let blocks = PitchNoise::of(noise);
+        let pass: Vec<bool> = candidates
             .iter()
-            .filter(|&&i| pitch_statistic(&wrenches[i], noise) <= gate)
-            .count();
-        if passing >= 2 {
-            candidates.retain(|&i| pitch_statistic(&wrenches[i], noise) <= gate);
+            .map(|&i| blocks.statistic(&wrenches[i]) <= gate)
+            .collect();
+        if pass.iter().filter(|&&p| p).count() >= 2 {
+            let mut k = 0;
+            candidates.retain(|_| {
+                k += 1;
+                pass[k - 1]
+            });
         }
     }
     candidates
@@ -331,8 +339,7 @@ fn usable_samples(wrenches: &[Wrench], config: &RobustConfig) -> Vec<usize> {
 /// (samples within `inlier_chi2` of its point), or on every usable sample
 /// when RANSAC found no hypothesis.
 fn consensus_weights(
-    wrenches: &[Wrench],
-    candidates: &[usize],
+    cols: &mut CandidateColumns,
     start: Option<&Point3<f64>>,
     config: &RobustConfig,
     weights: &mut [f64],
@@ -340,16 +347,13 @@ fn consensus_weights(
     match start {
         Some(p) => {
             let w = residual_weight(&config.lsq.noise, p)?;
-            for &i in candidates {
-                weights[i] = if mahalanobis2(&wrenches[i], p, &w) <= config.inlier_chi2 {
-                    1.0
-                } else {
-                    0.0
-                };
+            let (index, d2) = cols.mahalanobis2(p, &w);
+            for (&i, &d2) in index.iter().zip(d2.iter()) {
+                weights[i] = if d2 <= config.inlier_chi2 { 1.0 } else { 0.0 };
             }
         }
         None => {
-            for &i in candidates {
+            for &i in cols.index() {
                 weights[i] = 1.0;
             }
         }
@@ -361,8 +365,7 @@ fn consensus_weights(
 /// the point stops moving (or `irls_iterations`); `fit` ends as the last
 /// refit. Returns the final point, `None` when a refit fixed none.
 fn irls(
-    wrenches: &[Wrench],
-    candidates: &[usize],
+    cols: &mut CandidateColumns,
     config: &RobustConfig,
     weights: &mut [f64],
     fit: &mut Option<Estimate>,
@@ -371,8 +374,8 @@ fn irls(
         return Ok(None);
     };
     for _ in 0..config.irls_iterations {
-        update_weights(wrenches, candidates, &p, config, weights)?;
-        *fit = weighted_solve(wrenches, weights, &config.lsq)?;
+        update_weights(cols, &p, config, weights)?;
+        *fit = weighted_solve(cols, weights, &config.lsq)?;
         let Some(next) = fit.as_ref().and_then(|e| e.point()) else {
             return Ok(None);
         };
@@ -391,8 +394,7 @@ fn irls(
 /// with them over-corrects the errors-in-variables bias; see the module
 /// docs.)
 fn inlier_refit(
-    wrenches: &[Wrench],
-    candidates: &[usize],
+    cols: &mut CandidateColumns,
     point: Option<Point3<f64>>,
     config: &RobustConfig,
     weights: &mut [f64],
@@ -401,10 +403,10 @@ fn inlier_refit(
     let Some(mut p) = point else { return Ok(()) };
     let reject_d2 = config.loss.rejection_d2();
     for _ in 0..config.irls_iterations.max(1) {
-        if !hard_weights(wrenches, candidates, &p, reject_d2, &config.lsq.noise, weights)? {
+        if !hard_weights(cols, &p, reject_d2, &config.lsq.noise, weights)? {
             break; // `fit` is already the fit of these weights.
         }
-        *fit = weighted_solve(wrenches, weights, &config.lsq)?;
+        *fit = weighted_solve(cols, weights, &config.lsq)?;
         let Some(next) = fit.as_ref().and_then(|e| e.point()) else {
             break;
         };
@@ -416,8 +418,7 @@ fn inlier_refit(
 /// The usable samples within `inlier_chi2` of the estimate's point, or,
 /// without a point, the samples the final fit weighed.
 fn count_inliers(
-    wrenches: &[Wrench],
-    candidates: &[usize],
+    cols: &mut CandidateColumns,
     weights: &[f64],
     estimate: &Estimate,
     config: &RobustConfig,
@@ -425,10 +426,8 @@ fn count_inliers(
     Ok(match estimate.point() {
         Some(p) => {
             let w = residual_weight(&config.lsq.noise, &p)?;
-            candidates
-                .iter()
-                .filter(|&&i| mahalanobis2(&wrenches[i], &p, &w) <= config.inlier_chi2)
-                .count()
+            let (_, d2) = cols.mahalanobis2(&p, &w);
+            d2.iter().filter(|&&d2| d2 <= config.inlier_chi2).count()
         }
         None => weights.iter().filter(|&&w| w > 0.0).count(),
     })
@@ -480,15 +479,36 @@ fn with_sandwich_covariance(
 }
 
 /// `h² / var(h)` of one sample: its pitch normalised by the noise.
+#[cfg(test)]
 fn pitch_statistic(w: &Wrench, noise: &NoiseModel) -> f64 {
-    let (f, m) = (&w.force, &w.torque);
-    let f2 = f.norm_squared();
-    let h = f.dot(m) / f2;
-    let var = (m.dot(&(noise.force_covariance() * m))
-        + f.dot(&(noise.torque_covariance() * f))
-        + 2.0 * m.dot(&(noise.cross_covariance() * f)))
-        / (f2 * f2);
-    if var > 0.0 { h * h / var } else { f64::INFINITY }
+    PitchNoise::of(noise).statistic(w)
+}
+
+/// The noise model's blocks that the pitch statistic needs, taken out once
+/// for all samples.
+struct PitchNoise {
+    force: Matrix3<f64>,
+    torque: Matrix3<f64>,
+    cross: Matrix3<f64>,
+}
+
+impl PitchNoise {
+    fn of(noise: &NoiseModel) -> Self {
+        Self {
+            force: noise.force_covariance(),
+            torque: noise.torque_covariance(),
+            cross: noise.cross_covariance(),
+        }
+    }
+
+    /// `h² / var(h)` of one sample: its pitch normalised by the noise.
+    fn statistic(&self, w: &Wrench) -> f64 {
+        let (f, m) = (&w.force, &w.torque);
+        let f2 = f.norm_squared();
+        let h = f.dot(m) / f2;
+        let var = (m.dot(&(self.force * m)) + f.dot(&(self.torque * f)) + 2.0 * m.dot(&(self.cross * f))) / (f2 * f2);
+        if var > 0.0 { h * h / var } else { f64::INFINITY }
+    }
 }
 
 /// `Σr(p)⁻¹`.
@@ -508,8 +528,8 @@ fn mahalanobis2(wrench: &Wrench, p: &Point3<f64>, w: &Matrix3<f64>) -> f64 {
 }
 
 /// Step 2: the best RANSAC hypothesis, `None` when no pair passes the angle gate.
-fn ransac(wrenches: &[Wrench], candidates: &[usize], config: &RobustConfig) -> Option<Point3<f64>> {
-    let n_c = candidates.len();
+fn ransac(cols: &mut CandidateColumns, config: &RobustConfig) -> Option<Point3<f64>> {
+    let n_c = cols.index().len();
     if n_c < 2 {
         return None;
     }
@@ -532,8 +552,8 @@ fn ransac(wrenches: &[Wrench], candidates: &[usize], config: &RobustConfig) -> O
             b += 1;
         }
         let (Ok(la), Ok(lb)) = (
-            LineOfAction::from_wrench(&wrenches[candidates[a]]),
-            LineOfAction::from_wrench(&wrenches[candidates[b]]),
+            LineOfAction::from_wrench(&cols.wrench(a)),
+            LineOfAction::from_wrench(&cols.wrench(b)),
         ) else {
             continue;
         };
@@ -547,8 +567,8 @@ fn ransac(wrenches: &[Wrench], candidates: &[usize], config: &RobustConfig) -> O
         };
         let mut cost = 0.0;
         let mut inliers = 0usize;
-        for &i in candidates {
-            let d2 = mahalanobis2(&wrenches[i], &p, &w);
+        let (_, distances) = cols.mahalanobis2(&p, &w);
+        for &d2 in distances.iter() {
             if d2 <= gate {
                 inliers += 1;
                 cost += d2;
@@ -575,15 +595,15 @@ fn ransac(wrenches: &[Wrench], candidates: &[usize], config: &RobustConfig) -> O
 
 /// IRLS weights of the loss at `p`, in place; non-candidates stay 0.
 fn update_weights(
-    wrenches: &[Wrench],
-    candidates: &[usize],
+    cols: &mut CandidateColumns,
     p: &Point3<f64>,
     config: &RobustConfig,
     weights: &mut [f64],
 ) -> Result<()> {
     let w = residual_weight(&config.lsq.noise, p)?;
-    for &i in candidates {
-        weights[i] = config.loss.weight(mahalanobis2(&wrenches[i], p, &w).max(0.0).sqrt());
+    let (index, omega) = cols.loss_weights(p, &w, &config.loss);
+    for (&i, &omega) in index.iter().zip(omega.iter()) {
+        weights[i] = omega;
     }
     Ok(())
 }
@@ -591,8 +611,7 @@ fn update_weights(
 /// Weights 1 for the candidates with `d² ≤ reject_d2` at `p`, 0 otherwise, in
 /// place; returns whether any weight changed.
 fn hard_weights(
-    wrenches: &[Wrench],
-    candidates: &[usize],
+    cols: &mut CandidateColumns,
     p: &Point3<f64>,
     reject_d2: f64,
     noise: &NoiseModel,
@@ -600,27 +619,19 @@ fn hard_weights(
 ) -> Result<bool> {
     let w = residual_weight(noise, p)?;
     let mut changed = false;
-    for &i in candidates {
-        let omega = if mahalanobis2(&wrenches[i], p, &w) <= reject_d2 {
-            1.0
-        } else {
-            0.0
-        };
+    let (index, d2) = cols.mahalanobis2(p, &w);
+    for (&i, &d2) in index.iter().zip(d2.iter()) {
+        let omega = if d2 <= reject_d2 { 1.0 } else { 0.0 };
         changed |= weights[i] != omega;
         weights[i] = omega;
     }
     Ok(changed)
 }
 
-/// `lsq::solve` on the weighted moments; `None` when fewer than 2 samples
-/// carry weight.
-fn weighted_solve(wrenches: &[Wrench], weights: &[f64], config: &lsq::LsqConfig) -> Result<Option<Estimate>> {
-    let mut moments = WrenchMoments::new();
-    for (w, &omega) in wrenches.iter().zip(weights) {
-        if omega > 0.0 {
-            moments.push_weighted(w, omega);
-        }
-    }
+/// `lsq::solve` on the weighted moments (of the candidates: the other
+/// samples weigh 0); `None` when fewer than 2 samples carry weight.
+fn weighted_solve(cols: &mut CandidateColumns, weights: &[f64], config: &lsq::LsqConfig) -> Result<Option<Estimate>> {
+    let moments = cols.moments(weights);
     if moments.count() < 2 {
         return Ok(None);
     }
@@ -995,7 +1006,7 @@ mod tests {
             ..RobustConfig::new(noise)
         };
         let candidates: Vec<usize> = (0..ws.len()).collect();
-        let start = ransac(&ws, &candidates, &config).unwrap();
+        let start = ransac(&mut CandidateColumns::new(&ws, &candidates), &config).unwrap();
         assert!(
             (start - other).norm() < 0.2 * (start - TRUTH).norm(),
             "RANSAC starts on the minority"
@@ -1151,13 +1162,13 @@ mod tests {
         let config = RobustConfig::new(noise);
         let candidates: Vec<usize> = (0..ws.len()).collect();
         for _ in 0..5 {
-            let start = ransac(&ws, &candidates, &config).unwrap();
+            let start = ransac(&mut CandidateColumns::new(&ws, &candidates), &config).unwrap();
             assert!((start - TRUTH).norm() < 0.005, "start {start} vs {TRUTH}");
             ws.rotate_left(1);
         }
         // All candidates without a force: no hypothesis, and no point.
         let none = vec![Wrench::default(); 3];
-        assert!(ransac(&none, &[], &config).is_none());
+        assert!(ransac(&mut CandidateColumns::new(&none, &[]), &config).is_none());
         assert!(matches!(estimate(&none, &config), Err(CoreError::TooFewSamples { .. })));
     }
 
