@@ -89,6 +89,13 @@ fn bench_robust(c: &mut Criterion) {
     group.bench_with_input(BenchmarkId::new("outliers_20pct", n), &ws, |b, ws| {
         b.iter(|| robust::estimate(black_box(ws), &config).expect("estimate"))
     });
+    // A press of the one-hour log's kind: 2 s at 1 kHz, no outliers.
+    let n = 2_000;
+    let ws = collision(n, 0.0, 3);
+    group.throughput(Throughput::Elements(n as u64));
+    group.bench_with_input(BenchmarkId::new("clean", n), &ws, |b, ws| {
+        b.iter(|| robust::estimate(black_box(ws), &config).expect("estimate"))
+    });
     group.finish();
 }
 

@@ -75,8 +75,10 @@
 //!   beyond `d ≈ 5.09`.
 //!
 //! # Allocation
-//! One `Vec<f64>` of N weights (returned) and one `Vec<usize>` of candidate
-//! indices: O(N).
+//! One `Vec<f64>` of N weights (returned), one `Vec<usize>` of candidate
+//! indices and the candidates' wrenches copied once axis by axis and row by
+//! row with a scratch column (`columns`: the per-sample passes run over
+//! them, several samples at a time): O(N).
 //!
 //! # References
 //! * M. A. Fischler, R. C. Bolles, "Random sample consensus", CACM 24(6), 1981.
