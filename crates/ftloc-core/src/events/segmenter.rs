@@ -841,11 +841,16 @@ impl Segmenter {
         let mut newer_over = false;
         for (i, x) in self.detector.newest(limit).enumerate() {
             let d = (whitening * (x.wrench - *level).to_vector()).norm();
-            if d > onset || (d > end && newer_over) {
-                // `x` is active; with the pair rule the newer one was too.
-                return if d > onset { i } else { i.saturating_sub(1) };
+            let over = d > end;
+            if over && newer_over {
+                // The newer sample is active: over `end_sigma` with its older
+                // neighbour `x` (whatever `x`'s own distance).
+                return i - 1;
             }
-            newer_over = d > end;
+            if d > onset {
+                return i;
+            }
+            newer_over = over;
         }
         limit
     }
@@ -1117,6 +1122,10 @@ fn warmup_rate(samples: &[TimedWrench]) -> f64 {
     let dt = if n > 0 { dts[n / 2] } else { 0.0 };
     if dt > 0.0 { 1.0 / dt } else { 1000.0 }
 }
+
+#[cfg(test)]
+#[path = "segmenter_hold_tests.rs"]
+mod hold_tests;
 
 #[cfg(test)]
 mod tests {
