@@ -813,12 +813,11 @@ impl Segmenter {
         );
     }
 
-    /// The settled level of the newest `n` samples (at least 3 of them).
+    /// The settled level of the newest `n` samples: `n` is at least 3 (the
+    /// settle window, or 3 or more samples counted at the level), and so is
+    /// the buffer ([`MIN_LOOKBACK_SAMPLES`]).
     fn settled_level(&mut self, n: usize) -> Option<Settled> {
         let samples: usize = n.min(self.config.max_lookback_samples);
-        if samples < 3 {
-            return None;
-        }
         let start_secs = self.detector.recent(samples).next()?.time_secs;
         let level = huber_level(self.detector.recent(samples), &self.sigma);
         Some(Settled {
@@ -1754,6 +1753,44 @@ mod tests {
         let e = &out.events[0];
         assert!(e.open_at_start, "{}", e.summary());
         assert!(e.t_end.unwrap() > 0.5 && e.t_end.unwrap() < 0.6, "{}", e.summary());
+    }
+
+    /// A way in that turns about a point (so its fit has one) and then
+    /// settles with a couple of 5 mN·m along the force come in at its end
+    /// (2.5 σ of one torque sample, 34 σ of the settled level): not a
+    /// contact holding but a shift (a cable that catches and twists; a
+    /// couple across the force would look like a shifted point). Without
+    /// the couple the same stream holds.
+    #[test]
+    fn a_level_off_the_contacts_line_is_a_shift_not_a_hold() {
+        // Near the sensor's origin the hold test's model tolerance (1 % of
+        // |p| |f|, 0.7 mN·m here) is below a single sample's torque noise
+        // (2 mN·m), so the settled level's own noise (0.15 mN·m over its
+        // 190 effective samples) decides.
+        let p = Point3::new(0.01, -0.005, 0.005);
+        let f_end = Vector3::new(0.0, 0.0, -6.0);
+        for (couple, held) in [(Vector3::new(0.0, 0.0, 0.005), false), (Vector3::zeros(), true)] {
+            let wrench = |t: f64| {
+                if t < 1.0 {
+                    return Wrench::default();
+                }
+                let s = ((t - 1.0) / 0.15).min(1.0);
+                let turn = (1.0 - s) * (30.0 * t).sin();
+                let f = Vector3::new(4.0 * turn, 2.0 * turn, f_end.z) * s;
+                let mut w = Wrench::from_point_force(&p, &f);
+                // The couple comes in with the last 10 ms of the way in.
+                w.torque += couple * ((t - 1.14) / 0.01).clamp(0.0, 1.0);
+                w
+            };
+            let samples = stream(2.5, 19, &[], wrench);
+            let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+            let out = segment(&mut seg, &samples);
+            let e = &out.events[0];
+            assert_eq!(e.held_at.is_some(), held, "{:?}", out.summary());
+            if !held {
+                assert_eq!(e.closed, Some((EndKind::Shifted, false, false)), "{}", e.summary());
+            }
+        }
     }
 
     /// The rate-dependent sizes (`configure`): the settle time is
