@@ -1128,42 +1128,42 @@ mod tests {
     use crate::test_support::{NoiseSampler, Rng};
     use nalgebra::{Point3, Vector3};
 
-    fn noise() -> NoiseModel {
+    pub(super) fn noise() -> NoiseModel {
         NoiseModel::isotropic(0.05, 0.002).unwrap()
     }
 
     /// What a consumer of the protocol (module docs) ends up with for one
     /// event.
     #[derive(Debug, Clone, Default)]
-    struct Event {
-        id: EventId,
-        t_start: f64,
-        samples: Vec<TimedWrench>,
-        t_end: Option<f64>,
-        ended: Option<EndKind>,
-        open_at_start: bool,
-        held_at: Option<f64>,
-        merged_into: Option<EventId>,
-        closed: Option<(EndKind, bool, bool)>,
-        closed_at: f64,
+    pub(super) struct Event {
+        pub(super) id: EventId,
+        pub(super) t_start: f64,
+        pub(super) samples: Vec<TimedWrench>,
+        pub(super) t_end: Option<f64>,
+        pub(super) ended: Option<EndKind>,
+        pub(super) open_at_start: bool,
+        pub(super) held_at: Option<f64>,
+        pub(super) merged_into: Option<EventId>,
+        pub(super) closed: Option<(EndKind, bool, bool)>,
+        pub(super) closed_at: f64,
         /// The detector's time when `Opened` and `Ended` were drained.
-        opened_at: f64,
-        ended_at: f64,
+        pub(super) opened_at: f64,
+        pub(super) ended_at: f64,
         /// The detector's baseline (its reference, during the event) after
         /// the sample that opened it, and after the one that ended it.
-        level_at_open: Wrench,
-        level_at_end: Wrench,
-        baseline: Option<BaselineModel>,
-        spikes: usize,
+        pub(super) level_at_open: Wrench,
+        pub(super) level_at_end: Wrench,
+        pub(super) baseline: Option<BaselineModel>,
+        pub(super) spikes: usize,
     }
 
     #[derive(Debug, Default)]
-    struct Outcome {
-        events: Vec<Event>,
-        spikes_outside: usize,
-        clean: Vec<TimedWrench>,
+    pub(super) struct Outcome {
+        pub(super) events: Vec<Event>,
+        pub(super) spikes_outside: usize,
+        pub(super) clean: Vec<TimedWrench>,
         /// Whether an event was in progress after each pushed sample.
-        in_event: Vec<bool>,
+        pub(super) in_event: Vec<bool>,
     }
 
     impl Event {
@@ -1186,7 +1186,7 @@ mod tests {
     }
 
     impl Outcome {
-        fn summary(&self) -> Vec<String> {
+        pub(super) fn summary(&self) -> Vec<String> {
             self.events.iter().map(Event::summary).collect()
         }
 
@@ -1203,7 +1203,7 @@ mod tests {
         }
     }
 
-    fn drain(seg: &mut Segmenter, out: &mut Outcome) {
+    pub(super) fn drain(seg: &mut Segmenter, out: &mut Outcome) {
         let now = seg.detector().last_time_secs();
         while let Some(n) = seg.pop_notice() {
             match n {
@@ -1285,7 +1285,7 @@ mod tests {
         }
     }
 
-    fn segment(seg: &mut Segmenter, samples: &[TimedWrench]) -> Outcome {
+    pub(super) fn segment(seg: &mut Segmenter, samples: &[TimedWrench]) -> Outcome {
         let mut out = Outcome::default();
         for s in samples {
             let sample = Sample::new(s.time_secs, s.wrench);
@@ -1307,7 +1307,7 @@ mod tests {
 
     /// A stream at 1 kHz: `wrench(t)` (exact) plus the model's noise, plus
     /// spikes of 5 N on x at the given times.
-    fn stream(seconds: f64, seed: u64, spikes: &[f64], wrench: impl Fn(f64) -> Wrench) -> Vec<TimedWrench> {
+    pub(super) fn stream(seconds: f64, seed: u64, spikes: &[f64], wrench: impl Fn(f64) -> Wrench) -> Vec<TimedWrench> {
         let sampler = NoiseSampler::new(&noise());
         let mut rng = Rng::new(seed);
         (0..(seconds * 1000.0).round() as usize)
@@ -1322,13 +1322,13 @@ mod tests {
             .collect()
     }
 
-    fn point() -> Point3<f64> {
+    pub(super) fn point() -> Point3<f64> {
         Point3::new(0.01, -0.02, 0.15)
     }
 
     /// A press at `point()` from `t0` to `t1`: `peak` N on a half sine, its
     /// direction turning.
-    fn press(t: f64, t0: f64, t1: f64, peak: f64) -> Wrench {
+    pub(super) fn press(t: f64, t0: f64, t1: f64, peak: f64) -> Wrench {
         if !(t0..t1).contains(&t) {
             return Wrench::default();
         }
@@ -1339,7 +1339,7 @@ mod tests {
     }
 
     /// Whitened distance of a level from an exact wrench.
-    fn off(seg: &Segmenter, level: &Level, truth: &Wrench) -> f64 {
+    pub(super) fn off(seg: &Segmenter, level: &Level, truth: &Wrench) -> f64 {
         (seg.detector().whitening() * (level.wrench - *truth).to_vector()).norm()
     }
 

@@ -5,13 +5,10 @@
 //! detector's active rule, the return distance, and a hold at the end of a
 //! stream.
 
+use super::tests::{noise, off, point, press, segment, stream};
 use super::*;
 use crate::test_support::{NoiseSampler, Rng};
 use nalgebra::{Point3, Vector3, Vector6};
-
-fn noise() -> NoiseModel {
-    NoiseModel::isotropic(0.05, 0.002).unwrap()
-}
 
 fn segmenter() -> Segmenter {
     Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap()
@@ -370,160 +367,6 @@ fn the_settled_stretch_is_counted_back_to_the_newest_active_sample() {
     assert_eq!(seg.samples_at_level(&at(1000.0), 0), 0);
 }
 
-/// What a consumer of the protocol ends up with for one event (a lean copy
-/// of the one in `tests`).
-#[derive(Debug, Clone, Default)]
-struct Event {
-    id: EventId,
-    t_start: f64,
-    samples: Vec<TimedWrench>,
-    t_end: Option<f64>,
-    held_at: Option<f64>,
-    merged_into: Option<EventId>,
-    closed: Option<(EndKind, bool, bool)>,
-    closed_at: f64,
-    baseline: Option<BaselineModel>,
-}
-
-#[derive(Debug, Default)]
-struct Outcome {
-    events: Vec<Event>,
-    clean: Vec<TimedWrench>,
-}
-
-impl Outcome {
-    fn event(&mut self, id: EventId) -> &mut Event {
-        self.events.iter_mut().find(|e| e.id == id).expect("a known event")
-    }
-
-    fn summary(&self) -> Vec<String> {
-        self.events
-            .iter()
-            .map(|e| {
-                format!(
-                    "#{} [{:.4}, {:?}] {} samples, held at {:?}, merged into {:?}, closed {:?} at {:.4}",
-                    e.id,
-                    e.t_start,
-                    e.t_end,
-                    e.samples.len(),
-                    e.held_at,
-                    e.merged_into,
-                    e.closed,
-                    e.closed_at
-                )
-            })
-            .collect()
-    }
-}
-
-fn drain(seg: &mut Segmenter, out: &mut Outcome) {
-    let now = seg.detector().last_time_secs();
-    while let Some(n) = seg.pop_notice() {
-        match n {
-            Notice::Opened {
-                id,
-                t_start,
-                lookback,
-                taken_from,
-                ..
-            } => {
-                if let Some(from) = taken_from {
-                    out.event(from).samples.retain(|s| s.time_secs < t_start);
-                }
-                let samples = seg.recent(lookback).copied().collect();
-                out.events.push(Event {
-                    id,
-                    t_start,
-                    samples,
-                    ..Event::default()
-                });
-            }
-            Notice::Sample { id, sample, .. } => out.event(id).samples.push(sample),
-            Notice::Spike { .. } => {}
-            Notice::Held { id, t_hold, .. } => out.event(id).held_at = Some(t_hold),
-            Notice::Merged { from, into } => {
-                let part = std::mem::take(&mut out.event(from).samples);
-                out.event(from).merged_into = Some(into);
-                out.event(into).samples.extend(part);
-            }
-            Notice::Ended {
-                id,
-                t_end,
-                drop_last,
-                drop_hold,
-                ..
-            } => {
-                let e = out.event(id);
-                let n = e.samples.len();
-                e.samples.truncate(n - drop_last);
-                if drop_hold && let Some(t_hold) = e.held_at {
-                    e.samples.retain(|s| s.time_secs < t_hold);
-                }
-                e.samples.retain(|s| s.time_secs <= t_end);
-                e.t_end = Some(t_end);
-            }
-            Notice::Closed {
-                id,
-                kind,
-                open_at_start,
-                held,
-            } => {
-                let baseline = seg.closed_baseline(id);
-                let e = out.event(id);
-                assert!(e.closed.is_none());
-                e.closed = Some((kind, open_at_start, held));
-                e.closed_at = now;
-                e.baseline = baseline;
-            }
-        }
-    }
-}
-
-fn segment(seg: &mut Segmenter, samples: &[TimedWrench]) -> Outcome {
-    let mut out = Outcome::default();
-    for s in samples {
-        out.clean.extend(seg.push_timed(s));
-        drain(seg, &mut out);
-    }
-    while let Some(s) = seg.finish_next() {
-        out.clean.push(s);
-        drain(seg, &mut out);
-    }
-    drain(seg, &mut out);
-    for e in &out.events {
-        assert!(e.closed.is_some() || e.merged_into.is_some(), "{:?}", out.summary());
-    }
-    out
-}
-
-/// A stream at 1 kHz: `wrench(t)` plus the model's noise.
-fn stream(seconds: f64, seed: u64, wrench: impl Fn(f64) -> Wrench) -> Vec<TimedWrench> {
-    let sampler = NoiseSampler::new(&noise());
-    let mut rng = Rng::new(seed);
-    (0..(seconds * 1000.0).round() as usize)
-        .map(|i| {
-            let t = i as f64 * 1e-3;
-            TimedWrench::new(t, sampler.add(&mut rng, &wrench(t)))
-        })
-        .collect()
-}
-
-fn point() -> Point3<f64> {
-    Point3::new(0.01, -0.02, 0.15)
-}
-
-/// A press at `point()` from `t0` to `t1`: `peak` N on a half sine, its
-/// direction turning.
-fn press(t: f64, t0: f64, t1: f64, peak: f64) -> Wrench {
-    if !(t0..t1).contains(&t) {
-        return Wrench::default();
-    }
-    let load = (std::f64::consts::PI * (t - t0) / (t1 - t0)).sin() * peak;
-    let angle = 20.0 * t;
-    let f = Vector3::new(0.4 * angle.cos(), 0.4 * angle.sin(), -1.0).normalize() * load;
-    Wrench::from_point_force(&point(), &f)
-}
-
 /// A press that turns on its way in and then holds still: held at the
 /// plateau's start.
 fn press_and_hold(t: f64, t0: f64) -> Wrench {
@@ -534,17 +377,12 @@ fn press_and_hold(t: f64, t0: f64) -> Wrench {
     Wrench::from_point_force(&point(), &f)
 }
 
-/// Whitened distance of a level from an exact wrench.
-fn off(seg: &Segmenter, level: &Level, truth: &Wrench) -> f64 {
-    seg.distance(&level.wrench, truth)
-}
-
 /// A stream that ends while a contact holds: the held event is closed at
 /// the end, open at the end, held, with every sample from its onset to the
 /// last, against the level before it.
 #[test]
 fn a_hold_at_the_end_of_the_stream_is_closed_open_at_the_end() {
-    let samples = stream(2.0, 90, |t| bias() + press_and_hold(t, 1.0));
+    let samples = stream(2.0, 90, &[], |t| bias() + press_and_hold(t, 1.0));
     let mut seg = segmenter();
     let out = segment(&mut seg, &samples);
     assert_eq!(out.events.len(), 1, "{:?}", out.summary());
@@ -574,7 +412,7 @@ fn a_settled_level_within_twice_end_sigma_is_a_return() {
     let sd = noise().torque_std_n_m().x;
     for (step, kind) in [(8.5, EndKind::Returned), (11.5, EndKind::Shifted)] {
         let couple = Wrench::new(Vector3::zeros(), Vector3::new(step * sd, 0.0, 0.0));
-        let samples = stream(2.5, 91, |t| bias() + couple * ((t - 1.0) / 0.02).clamp(0.0, 1.0));
+        let samples = stream(2.5, 91, &[], |t| bias() + couple * ((t - 1.0) / 0.02).clamp(0.0, 1.0));
         let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         assert_eq!(out.events.len(), 1, "{step}: {:?}", out.summary());
@@ -599,7 +437,7 @@ fn a_settled_level_within_twice_end_sigma_is_a_return() {
 fn the_onset_after_a_shift_is_refined_back_to_its_start() {
     let twist = Wrench::new(Vector3::new(2.0, 0.0, 0.0), Vector3::new(0.06, 0.0, 0.0));
     let wrench = |t: f64| twist * ((t - 1.0) / 0.05).clamp(0.0, 1.0) + press(t, 2.0, 3.0, 8.0);
-    let samples = stream(3.5, 92, wrench);
+    let samples = stream(3.5, 92, &[], wrench);
     let mut seg = segmenter();
     let out = segment(&mut seg, &samples);
     assert_eq!(out.events.len(), 2, "{:?}", out.summary());
@@ -615,7 +453,7 @@ fn the_onset_after_a_shift_is_refined_back_to_its_start() {
 fn waiting_events_are_closed_when_the_level_moves_and_at_the_end() {
     let twist = Wrench::new(Vector3::new(2.0, 0.0, 0.0), Vector3::new(0.06, 0.0, 0.0));
     let wrench = |t: f64| press(t, 1.0, 1.3, 8.0) + twist * ((t - 1.5) / 0.05).clamp(0.0, 1.0);
-    let samples = stream(2.5, 93, wrench);
+    let samples = stream(2.5, 93, &[], wrench);
     let mut seg = segmenter();
     let out = segment(&mut seg, &samples);
     assert_eq!(out.events.len(), 2, "{:?}", out.summary());
@@ -640,7 +478,7 @@ fn waiting_events_are_closed_when_the_level_moves_and_at_the_end() {
 
     // A press 0.2 s before the end: closed at the end with the quiet
     // samples it has.
-    let samples = stream(1.5, 94, |t| press(t, 1.0, 1.3, 8.0));
+    let samples = stream(1.5, 94, &[], |t| press(t, 1.0, 1.3, 8.0));
     let mut seg = segmenter();
     let out = segment(&mut seg, &samples);
     assert_eq!(out.events.len(), 1, "{:?}", out.summary());
