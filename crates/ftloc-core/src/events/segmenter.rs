@@ -1132,6 +1132,12 @@ mod tests {
         NoiseModel::isotropic(0.05, 0.002).unwrap()
     }
 
+    /// A segmenter with the default settings for a 1 kHz stream of
+    /// [`noise`].
+    pub(super) fn segmenter() -> Segmenter {
+        Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap()
+    }
+
     /// What a consumer of the protocol (module docs) ends up with for one
     /// event.
     #[derive(Debug, Clone, Default)]
@@ -1456,7 +1462,7 @@ mod tests {
             Wrench::from_point_force(&point(), &f) + bias
         };
         let samples = stream(3.0, seed, &[1.5], wrench);
-        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         let kept = out.kept();
         assert_eq!(kept.len(), 1, "{:?}", out.summary());
@@ -1498,7 +1504,7 @@ mod tests {
             twist * s + press(t, 2.0, 2.3, 8.0)
         };
         let samples = stream(3.5, 3, &[], wrench);
-        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         assert_eq!(out.events.len(), 2, "{:?}", out.summary());
         let (shift, on_top) = (&out.events[0], &out.events[1]);
@@ -1550,7 +1556,7 @@ mod tests {
             }
         };
         let samples = stream(1.5, 4, &[], wrench);
-        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         assert_eq!(out.events.len(), 1, "{:?}", out.summary());
         let e = &out.events[0];
@@ -1562,7 +1568,7 @@ mod tests {
         assert!(off(&seg, &b.after.unwrap(), &Wrench::default()) < 0.5);
 
         let samples = stream(1.5, 5, &[], |t| press(t, 1.0, 3.0, 8.0));
-        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         assert_eq!(out.events.len(), 1, "{:?}", out.summary());
         let e = &out.events[0];
@@ -1576,7 +1582,7 @@ mod tests {
         // A press that ends 10 ms before the stream does: it ends at its
         // last active sample, the quiet samples after it are not its own.
         let samples = stream(1.5, 7, &[], |t| press(t, 1.0, 1.49, 8.0));
-        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         assert_eq!(out.events.len(), 1, "{:?}", out.summary());
         let e = &out.events[0];
@@ -1592,7 +1598,7 @@ mod tests {
     #[test]
     fn presses_close_together_are_separate_and_each_gets_its_quiet_levels() {
         let samples = stream(3.0, 8, &[], |t| press(t, 1.0, 1.3, 8.0) + press(t, 1.35, 1.65, 8.0));
-        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         assert_eq!(out.events.len(), 2, "{:?}", out.summary());
         for (e, (t0, t1)) in out.events.iter().zip([(1.0, 1.3), (1.35, 1.65)]) {
@@ -1627,7 +1633,7 @@ mod tests {
                 .fold(Wrench::default(), |a, b| a + b)
         };
         let samples = stream(2.5, 9, &[], taps);
-        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         assert_eq!(out.events.len(), 10, "{:?}", out.summary());
         for e in &out.events {
@@ -1658,7 +1664,7 @@ mod tests {
             Wrench::from_point_force(&point(), &f)
         };
         let samples = stream(1.0, 14, &[], release);
-        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         assert_eq!(out.events.len(), 1, "{:?}", out.summary());
         let e = &out.events[0];
@@ -1667,7 +1673,7 @@ mod tests {
         assert!(e.t_end.unwrap() < 0.1, "{}", e.summary());
 
         let samples = stream(1.0, 15, &[], |t| press(t, 0.2, 0.5, 8.0));
-        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         assert_eq!(out.events.len(), 1, "{:?}", out.summary());
         let e = &out.events[0];
@@ -1692,7 +1698,7 @@ mod tests {
         let twist = Wrench::new(Vector3::new(2.0, 0.0, 0.0), Vector3::new(0.06, 0.0, 0.0));
         let wrench = |t: f64| press(t, 1.0, 1.3, 8.0) + twist * ((t - 1.5) / 0.05).clamp(0.0, 1.0);
         let samples = stream(2.5, 16, &[], wrench);
-        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         assert_eq!(out.events.len(), 2, "{:?}", out.summary());
         let (a, shift) = (&out.events[0], &out.events[1]);
@@ -1719,7 +1725,7 @@ mod tests {
             .into_iter()
             .filter(|s| !(10.4..13.0).contains(&s.time_secs))
             .collect();
-        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         assert_eq!(out.events.len(), 1, "{:?}", out.summary());
         let e = &out.events[0];
@@ -1747,7 +1753,7 @@ mod tests {
             Wrench::from_point_force(&point(), &f)
         };
         let samples = stream(1.5, 18, &[], wrench);
-        let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+        let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         assert_eq!(out.events.len(), 1, "{:?}", out.summary());
         let e = &out.events[0];
@@ -1783,7 +1789,7 @@ mod tests {
                 w
             };
             let samples = stream(2.5, 19, &[], wrench);
-            let mut seg = Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap();
+            let mut seg = segmenter();
             let out = segment(&mut seg, &samples);
             let e = &out.events[0];
             assert_eq!(e.held_at.is_some(), held, "{:?}", out.summary());

@@ -5,14 +5,10 @@
 //! detector's active rule, the return distance, and a hold at the end of a
 //! stream.
 
-use super::tests::{noise, off, point, press, segment, stream};
+use super::tests::{noise, off, point, press, segment, segmenter, stream};
 use super::*;
 use crate::test_support::{NoiseSampler, Rng};
 use nalgebra::{Point3, Vector3, Vector6};
-
-fn segmenter() -> Segmenter {
-    Segmenter::new(EventConfig::default(), noise(), None, Some(1000.0)).unwrap()
-}
 
 /// A sensor bias: the hold test works on differences from the pre-contact
 /// level, wherever that is.
