@@ -312,11 +312,13 @@ fn locate_pass(
                 first_secs = sample.time_secs;
             }
             last_secs = sample.time_secs;
-            // A match, not `with_context`, and no `extend`: a result is
-            // large, and moving one through them for every sample costs more
-            // than the parsing of a field.
-            let pushed = match locator.push(sample) {
-                Ok(pushed) => pushed,
+            // `feed`, a match, not `with_context`, and no `extend`: a result
+            // is large (856 bytes), and moving one (or its absence) through
+            // them for every sample costs more than the parsing of a field.
+            // One result taken per sample, as `push` takes it.
+            let pushed = match locator.feed(sample) {
+                Ok(false) => None,
+                Ok(true) => locator.pop_ready(),
                 Err(e) => {
                     return Err(anyhow::Error::new(e).context(format!(
                         "{}: sample at t = {} s",

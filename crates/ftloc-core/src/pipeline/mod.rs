@@ -360,12 +360,25 @@ impl ContactLocator {
     }
 
     /// Feeds one sample (in time order). Returns a result when an event
-    /// closes.
+    /// closes (the oldest one not returned yet: [`Self::feed`] then
+    /// [`Self::pop_ready`]).
     ///
     /// # Errors
     /// [`crate::CoreError::MissingOrientation`] when a payload is configured and the
     /// sample has no orientation; estimator errors.
     pub fn push(&mut self, sample: &Sample) -> Result<Option<ContactResult>> {
+        self.feed(sample)?;
+        Ok(self.ready.pop_front())
+    }
+
+    /// Feeds one sample (in time order), as [`Self::push`] does, but leaves
+    /// the results in the queue of [`Self::pop_ready`]: `true` when one is
+    /// waiting there. For loops at the sample rate: a result is large (some
+    /// 900 bytes), and `push` returns one, or its absence, for every sample.
+    ///
+    /// # Errors
+    /// As [`Self::push`].
+    pub fn feed(&mut self, sample: &Sample) -> Result<bool> {
         match self.check.check(sample) {
             Ok(()) => {}
             Err(Refusal::NonFinite) => {
@@ -374,7 +387,7 @@ impl ContactLocator {
                         time_secs: sample.time_secs,
                     });
                 }
-                return Ok(self.ready.pop_front());
+                return Ok(!self.ready.is_empty());
             }
             Err(Refusal::NotLater) => {
                 if self.check.not_later() == 1 {
@@ -383,7 +396,7 @@ impl ContactLocator {
                         previous_secs: self.check.last_time_secs(),
                     });
                 }
-                return Ok(self.ready.pop_front());
+                return Ok(!self.ready.is_empty());
             }
         }
         self.note_saturation(sample);
@@ -397,7 +410,7 @@ impl ContactLocator {
             None => self.compensated(sample)?,
         }
         self.collect_fits(false)?;
-        Ok(self.ready.pop_front())
+        Ok(!self.ready.is_empty())
     }
 
     /// Start-up buffering, then the event layer, for a sample whose payload

@@ -343,6 +343,49 @@ fn several_events_in_the_start_up_window_all_come_out_in_order() {
 }
 
 #[test]
+fn feed_then_pop_ready_gives_what_push_gives_sample_by_sample() {
+    // Two impacts inside the start-up window close at the same sample, and
+    // a press after it: results queue up, and each one comes out at the
+    // same sample through `feed` and `pop_ready` as through `push`.
+    let sensor = Sensor::default();
+    let mut log = LogBuilder::new(sensor, 1.6);
+    for (k, start) in [0.1, 0.2].iter().enumerate() {
+        let mut impact = Contact::press(Point3::new(0.0, 0.01 * k as f64, 0.15), *start, 0.03);
+        impact.profile = Profile::Impact { peak_n: 20.0 };
+        log = log.contact(impact);
+    }
+    let samples = log
+        .contact(Contact::press(Point3::new(0.01, 0.0, 0.12), 1.0, 0.3))
+        .build(12);
+    let config = LocateConfig {
+        noise: Some(sensor.noise()),
+        ..LocateConfig::default()
+    };
+    let mut pushed = ContactLocator::new(config).unwrap();
+    let mut fed = ContactLocator::new(config).unwrap();
+    let mut results = 0;
+    for (i, s) in samples.iter().enumerate() {
+        let by_push = pushed.push(s).unwrap();
+        let waiting = fed.feed(s).unwrap();
+        let by_feed = if waiting { fed.pop_ready() } else { None };
+        assert_eq!(waiting, by_feed.is_some(), "sample {i}");
+        assert_eq!(by_push, by_feed, "sample {i}");
+        results += usize::from(by_push.is_some());
+    }
+    // Some results were still queued when the log ended.
+    let last = pushed.finish().unwrap();
+    assert_eq!(last, fed.finish().unwrap());
+    let mut queued = usize::from(last.is_some());
+    while let Some(r) = pushed.pop_ready() {
+        assert_eq!(Some(r), fed.pop_ready());
+        queued += 1;
+    }
+    assert_eq!(fed.pop_ready(), None);
+    assert_eq!(results + queued, 3, "{results} during the log, {queued} at its end");
+    assert!(results >= 1);
+}
+
+#[test]
 fn long_events_are_decimated_and_saturation_is_flagged() {
     let sensor = Sensor::default();
     let point = Point3::new(0.01, 0.0, 0.12);

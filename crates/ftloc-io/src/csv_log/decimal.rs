@@ -117,6 +117,66 @@ fn read_digits(bytes: &[u8], mantissa: &mut u64) -> usize {
     count
 }
 
+/// Most fields a plain row may have (a longer row takes the general path).
+pub(crate) const MAX_PLAIN_FIELDS: usize = 64;
+
+/// Parses the line at the start of `bytes` when it is a *plain row*: every
+/// field a plain decimal `[+-]digits[.digits]` (1 to 19 digits whose
+/// integer is at most 2^53) directly between `delimiter`s, the line ended
+/// by `\n` or `\r\n` within `bytes`, at most [`MAX_PLAIN_FIELDS`] fields.
+/// The fields' values go to `values` (cleared first) and the length of
+/// the line with its line break is returned; `None` for any other line
+/// (an empty field, spaces, an exponent, quotes, text, a comment, a line
+/// not complete in `bytes`), which the caller then reads the general way.
+///
+/// Each value is the one [`parse_f64`] gives the field (the same digits
+/// through the same Clinger fast path, `w * 10^0` or `w / 10^k`), so
+/// reading a row this way changes no number; the test
+/// `a_plain_row_reads_as_its_fields_do` holds it to that.
+#[inline]
+pub(crate) fn parse_plain_row(bytes: &[u8], delimiter: u8, values: &mut Vec<f64>) -> Option<usize> {
+    values.clear();
+    let mut i = 0usize;
+    loop {
+        let negative = match bytes.get(i) {
+            Some(b'-') => {
+                i += 1;
+                true
+            }
+            Some(b'+') => {
+                i += 1;
+                false
+            }
+            _ => false,
+        };
+        let mut mantissa: u64 = 0;
+        let integer_digits = read_digits(&bytes[i..], &mut mantissa);
+        i += integer_digits;
+        let mut fraction_digits = 0usize;
+        if bytes.get(i) == Some(&b'.') {
+            i += 1;
+            fraction_digits = read_digits(&bytes[i..], &mut mantissa);
+            i += fraction_digits;
+        }
+        let digits = integer_digits + fraction_digits;
+        if digits == 0 || digits > 19 || mantissa > MAX_EXACT_INTEGER || values.len() == MAX_PLAIN_FIELDS {
+            return None;
+        }
+        let magnitude = if fraction_digits == 0 {
+            mantissa as f64 * POWERS_OF_TEN[0]
+        } else {
+            mantissa as f64 / POWERS_OF_TEN[fraction_digits]
+        };
+        values.push(if negative { -magnitude } else { magnitude });
+        match bytes.get(i) {
+            Some(&b) if b == delimiter => i += 1,
+            Some(b'\n') => return Some(i + 1),
+            Some(b'\r') if bytes.get(i + 1) == Some(&b'\n') => return Some(i + 2),
+            _ => return None,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -218,6 +278,64 @@ mod tests {
         }
     }
 
+    /// What the general path reads from `line` (without its break): each
+    /// field split at `delimiter` and parsed as [`parse_f64`] does.
+    fn fields_read_one_by_one(line: &str, delimiter: char) -> Vec<Option<f64>> {
+        line.split(delimiter).map(|f| parse_f64(f.as_bytes())).collect()
+    }
+
+    #[test]
+    fn a_plain_row_reads_as_its_fields_do() {
+        let mut values = Vec::new();
+        for (text, delimiter) in [
+            ("0,-0.897794,-1.04958,0.184947,-0.07961,-0.056903,0.031238\n", b','),
+            ("3599.999;1.;-.5;+.25;0;-0;9007199254740992\r\nnext", b';'),
+            ("1\t2\t3\n", b'\t'),
+            ("0.000000000000000001,1234.56789012345\n", b','),
+        ] {
+            let taken = parse_plain_row(text.as_bytes(), delimiter, &mut values).unwrap_or_else(|| panic!("{text:?}"));
+            let line_break = text.find('\n').unwrap();
+            assert_eq!(taken, line_break + 1, "{text:?}");
+            let line = text[..line_break].trim_end_matches('\r');
+            let expected = fields_read_one_by_one(line, delimiter as char);
+            let got: Vec<Option<f64>> = values.iter().map(|v| Some(*v)).collect();
+            assert_eq!(
+                got.iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>(),
+                expected.iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>(),
+                "{text:?}"
+            );
+        }
+        // Anything else is left to the general path.
+        for text in [
+            "1,2",                      // no line break in the bytes
+            "1,,2\n",                   // an empty field
+            "1,2,\n",                   // an empty last field
+            "\n",                       // a blank line
+            "# 1,2\n",                  // a comment
+            " 1,2\n",                   // a space
+            "1 ,2\n",                   // a space
+            "1e3,2\n",                  // an exponent
+            "\"1\",2\n",                // a quote
+            "1,2\r\r\n",                // a CR inside the line
+            "1,2\r",                    // a lone CR
+            "nan,2\n",                  // text
+            "1,-\n",                    // a sign alone
+            "1,.\n",                    // a point alone
+            "12345678901234567890,1\n", // more than 19 digits
+            "9007199254740993,1\n",     // an integer beyond 2^53
+            "1;2\n",                    // another delimiter
+            "1,2.3.4\n",                // two points
+            "1,2\u{0}\n",               // a control byte
+        ] {
+            assert_eq!(parse_plain_row(text.as_bytes(), b',', &mut values), None, "{text:?}");
+        }
+        let wide = format!("{}\n", vec!["1"; MAX_PLAIN_FIELDS].join(","));
+        assert_eq!(parse_plain_row(wide.as_bytes(), b',', &mut values), Some(wide.len()));
+        assert_eq!(values.len(), MAX_PLAIN_FIELDS);
+        let wider = format!("{}\n", vec!["1"; MAX_PLAIN_FIELDS + 1].join(","));
+        assert_eq!(parse_plain_row(wider.as_bytes(), b',', &mut values), None);
+    }
+
     proptest! {
         #[test]
         fn random_decimals_equal_the_standard_library(
@@ -242,6 +360,36 @@ mod tests {
             same(&format!("{x}"));
             same(&format!("{x:e}"));
             same(&format!("{x:.precision$}"));
+        }
+
+        #[test]
+        fn a_plain_row_is_read_as_its_fields_or_left_alone(
+            fields in proptest::collection::vec("[-+]?[0-9]{0,12}(\\.[0-9]{0,10})?|[-+0-9.eE ]{0,6}", 1..10),
+            delimiter in proptest::sample::select(vec![',', ';', '\t']),
+            crlf in any::<bool>(),
+        ) {
+            let line = fields.join(&delimiter.to_string());
+            let text = format!("{line}{}", if crlf { "\r\n" } else { "\n" });
+            let mut values = Vec::new();
+            let expected = fields_read_one_by_one(&line, delimiter);
+            let plain = fields.iter().all(|f| {
+                let digits = f.bytes().filter(u8::is_ascii_digit).count();
+                let body = f.strip_prefix(['-', '+']).unwrap_or(f);
+                (1..=19).contains(&digits)
+                    && body.bytes().all(|b| b.is_ascii_digit() || b == b'.')
+                    && body.bytes().filter(|&b| b == b'.').count() <= 1
+                    && body.replace('.', "").parse::<u64>().is_ok_and(|w| w <= MAX_EXACT_INTEGER)
+            });
+            match parse_plain_row(text.as_bytes(), delimiter as u8, &mut values) {
+                Some(taken) => {
+                    prop_assert!(plain, "{text:?} taken as plain");
+                    prop_assert_eq!(taken, text.len());
+                    let got: Vec<Option<u64>> = values.iter().map(|v| Some(v.to_bits())).collect();
+                    let want: Vec<Option<u64>> = expected.iter().map(|v| v.map(f64::to_bits)).collect();
+                    prop_assert_eq!(got, want, "{:?}", text);
+                }
+                None => prop_assert!(!plain, "{text:?} left to the general path"),
+            }
         }
 
         #[test]

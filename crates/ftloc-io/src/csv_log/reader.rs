@@ -117,6 +117,14 @@ enum PreviousTime {
 pub struct CsvLogReader<R: Read> {
     reader: RecordReader<Decompressed<R>>,
     record: Record,
+    /// The current row is a plain row ([`RecordReader::read_plain`]): its
+    /// values are in `plain_values`, not in `record`'s fields.
+    plain: bool,
+    /// Whether rows may be read as plain rows: the time is a decimal
+    /// column or the row number (integer stamps take the general path).
+    plain_allowed: bool,
+    /// The values of the current plain row, by column.
+    plain_values: Vec<f64>,
     /// The current record is a data row not processed yet (headerless files).
     pending: bool,
     path: String,
@@ -330,9 +338,14 @@ impl<R: Read> CsvLogReader<R> {
         let interval_check = (options.time_unit.is_none() && matches!(layout.time, TimeSource::Seconds(_)))
             .then(|| Vec::with_capacity(INTERVALS_CHECKED + 1));
         let pending = header != HeaderSource::Line(first_line);
+        let plain_allowed =
+            matches!(layout.time, TimeSource::Seconds(_) | TimeSource::Rate) && layout.time_fallback.is_none();
         Ok(Self {
             reader,
             record,
+            plain: false,
+            plain_allowed,
+            plain_values: Vec::with_capacity(super::decimal::MAX_PLAIN_FIELDS),
             pending,
             path,
             layout,
@@ -562,15 +575,20 @@ impl<R: Read> CsvLogReader<R> {
     /// The current record has the fields the layout reads, in UTF-8.
     fn check_row(&self, line: u64) -> Result<(), LogError> {
         let record = &self.record;
-        if record.len() < self.layout.needed_fields {
+        let fields = if self.plain {
+            self.plain_values.len()
+        } else {
+            record.len()
+        };
+        if fields < self.layout.needed_fields {
             return Err(LogError::ShortRow {
                 place: Place::line(self.path.clone(), line),
-                got: record.len(),
+                got: fields,
                 expected: self.layout.names.len().max(self.layout.needed_fields),
             });
         }
-        // ASCII is UTF-8, and checked many times faster.
-        if !record.raw().is_ascii() && std::str::from_utf8(record.raw()).is_err() {
+        // ASCII is UTF-8, and checked many times faster (a plain row is ASCII).
+        if !self.plain && !record.raw().is_ascii() && std::str::from_utf8(record.raw()).is_err() {
             let column = record
                 .fields()
                 .position(|f| std::str::from_utf8(f).is_err())
@@ -605,10 +623,9 @@ impl<R: Read> CsvLogReader<R> {
     /// The row's time in seconds, checked to increase; `None`: skipped.
     fn row_time(&mut self, line: u64) -> Result<Option<f64>, LogError> {
         let row_index = self.stats.rows - 1;
-        let record = &self.record;
         let time_secs = match self.layout.time {
             TimeSource::Rate => row_index as f64 / self.rate_hz.unwrap_or(1.0),
-            TimeSource::Seconds(i) => match field_f64(record.field(i)) {
+            TimeSource::Seconds(i) => match self.cell_f64(i) {
                 Err(()) => return Err(self.not_numeric(line, i)),
                 Ok(Some(raw)) if raw.is_finite() => {
                     let t = raw * self.time_scale;
@@ -631,12 +648,13 @@ impl<R: Read> CsvLogReader<R> {
                 }
                 Ok(_) => return Ok(self.skipped(line, i)),
             },
-            TimeSource::Nanoseconds(i) => match field_nanos(record.field(i)) {
+            TimeSource::Nanoseconds(i) => match field_nanos(self.record.field(i)) {
                 Err(()) => return Err(self.not_numeric(line, i)),
                 Ok(Some(ns)) => self.nanosecond_time(line, i, ns, false)?,
                 Ok(None) => return Ok(self.skipped(line, i)),
             },
             TimeSource::SecNanosec(si, ni) => {
+                let record = &self.record;
                 let (sec, nanosec) = match (field_integer(record.field(si)), field_integer(record.field(ni))) {
                     (Err(()), _) => return Err(self.not_integer(line, si, "whole seconds of the stamp")),
                     (_, Err(())) => return Err(self.not_integer(line, ni, "nanoseconds of the stamp")),
@@ -683,7 +701,7 @@ impl<R: Read> CsvLogReader<R> {
             } else {
                 (self.torque_scale, MAX_TORQUE_NM, "torque", "N*m")
             };
-            match field_f64(self.record.field(column)) {
+            match self.cell_f64(column) {
                 Err(()) => return Err(self.not_numeric(line, column)),
                 Ok(Some(v)) if v.is_finite() => {
                     let si = v * scale;
@@ -793,7 +811,22 @@ impl<R: Read> CsvLogReader<R> {
 
     /// Whether every one of `columns` is empty in the current row.
     fn all_empty(&self, columns: &[usize]) -> bool {
+        if self.plain {
+            // A plain row has no empty field: only columns past its end are.
+            return columns.iter().all(|&c| c >= self.plain_values.len());
+        }
         columns.iter().all(|&c| trim_ascii(self.record.field(c)).is_empty())
+    }
+
+    /// Field `column` of the current row as a decimal ([`field_f64`]),
+    /// from the plain row's values when it is one.
+    #[inline]
+    fn cell_f64(&self, column: usize) -> Result<Option<f64>, ()> {
+        if self.plain {
+            Ok(self.plain_values.get(column).copied())
+        } else {
+            field_f64(self.record.field(column))
+        }
     }
 
     /// The current row's numbers in `columns`: all empty, all finite, or
@@ -804,7 +837,7 @@ impl<R: Read> CsvLogReader<R> {
         }
         let mut values = [0.0f64; N];
         for (&column, value) in columns.iter().zip(values.iter_mut()) {
-            match field_f64(self.record.field(column)) {
+            match self.cell_f64(column) {
                 Err(()) => return Err(self.not_numeric(line, column)),
                 Ok(Some(v)) if v.is_finite() => *value = v,
                 Ok(_) => return Ok(Cells::Missing(column)),
@@ -975,7 +1008,11 @@ impl<R: Read> Iterator for CsvLogReader<R> {
             return None;
         }
         loop {
+            self.plain = false;
             let more = if std::mem::take(&mut self.pending) {
+                true
+            } else if self.plain_allowed && self.reader.read_plain(&mut self.plain_values, &mut self.record) {
+                self.plain = true;
                 true
             } else {
                 match self.reader.read(&mut self.record) {
@@ -991,7 +1028,7 @@ impl<R: Read> Iterator for CsvLogReader<R> {
                 self.done = true;
                 return self.finish().map(Err);
             }
-            if self.record.is_comment_or_blank() {
+            if !self.plain && self.record.is_comment_or_blank() {
                 continue;
             }
             self.stats.rows += 1;
@@ -1214,3 +1251,6 @@ fn field_nanos(bytes: &[u8]) -> Result<Option<i64>, ()> {
         Ok(None)
     }
 }
+
+#[cfg(test)]
+mod plain_row_tests;

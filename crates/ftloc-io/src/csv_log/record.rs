@@ -10,6 +10,8 @@
 
 use std::io::{self, BufRead, BufReader, Read};
 
+use super::decimal::parse_plain_row;
+
 /// Longest record accepted, in bytes.
 pub const MAX_RECORD_BYTES: usize = 1 << 20;
 
@@ -213,6 +215,33 @@ impl<R: Read> RecordReader<R> {
             }
         }
         Ok((true, terminated))
+    }
+
+    /// Reads the next line as a plain row of numbers straight from the read
+    /// buffer, without copying or splitting it, when it is one
+    /// ([`parse_plain_row`]: every field a plain decimal, the line complete
+    /// in the buffer); its values go to `values`, and `record` gets its line
+    /// number (its fields are cleared: the row is in `values`). `false`,
+    /// consuming nothing, for any other line or when no complete line is
+    /// buffered: the caller then calls [`read`](Self::read), which handles
+    /// every line. Never used for the first line (its byte order mark).
+    #[inline]
+    pub fn read_plain(&mut self, values: &mut Vec<f64>, record: &mut Record) -> bool {
+        if self.lines == 0 {
+            return false;
+        }
+        let Some(taken) = parse_plain_row(self.input.buffer(), self.delimiter, values) else {
+            return false;
+        };
+        self.input.consume(taken);
+        self.lines += 1;
+        self.bytes += taken as u64;
+        record.line = self.lines;
+        record.terminated = true;
+        record.raw.clear();
+        record.quoted = false;
+        record.ends.clear();
+        true
     }
 
     /// Reads the next record (comments and blank lines included: the caller
