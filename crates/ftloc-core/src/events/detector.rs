@@ -254,7 +254,7 @@ impl EventDetector {
     pub fn recent(&self, count: usize) -> impl Iterator<Item = &TimedWrench> + Clone + '_ {
         let count = count.min(self.len);
         let cap = self.ring.len();
-        (0..count).map(move |i| &self.ring[(self.head + cap - count + i) % cap])
+        (0..count).map(move |i| &self.ring[super::ring::wrap(self.head + cap - count + i, cap)])
     }
 
     /// The whitening matrix `L⁻¹` (`Σ = L Lᵀ`, the noise covariance of the
@@ -344,7 +344,7 @@ impl EventDetector {
     /// The `i`-th newest buffered sample (0 = newest).
     fn back(&self, i: usize) -> &TimedWrench {
         let cap = self.ring.len();
-        &self.ring[(self.head + cap - 1 - i) % cap]
+        &self.ring[super::ring::wrap(self.head + cap - 1 - i, cap)]
     }
 
     /// Feeds one sample (in time order) and says what it meant.
@@ -359,7 +359,7 @@ impl EventDetector {
         self.last_time_secs = t;
         let cap = self.ring.len();
         self.ring[self.head] = sample;
-        self.head = (self.head + 1) % cap;
+        self.head = super::ring::next(self.head, cap);
         self.len = (self.len + 1).min(cap);
 
         if self.tracked_count == 0 {

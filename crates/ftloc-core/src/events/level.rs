@@ -158,7 +158,7 @@ impl QuietRing {
     pub fn push(&mut self, sample: &TimedWrench) {
         let cap = self.ring.len();
         self.ring[self.head] = *sample;
-        self.head = (self.head + 1) % cap;
+        self.head = super::ring::next(self.head, cap);
         self.len = (self.len + 1).min(cap);
     }
 
@@ -167,7 +167,7 @@ impl QuietRing {
     pub fn truncate_from(&mut self, t: f64) {
         while self.len > 0 && self.back(0).time_secs >= t {
             let cap = self.ring.len();
-            self.head = (self.head + cap - 1) % cap;
+            self.head = super::ring::wrap(self.head + cap - 1, cap);
             self.len -= 1;
         }
     }
@@ -180,7 +180,7 @@ impl QuietRing {
     /// The `i`-th newest sample (0 = newest); `i < len`.
     fn back(&self, i: usize) -> &TimedWrench {
         let cap = self.ring.len();
-        &self.ring[(self.head + cap - 1 - i) % cap]
+        &self.ring[super::ring::wrap(self.head + cap - 1 - i, cap)]
     }
 
     /// The robust level (module docs) of the held samples with time in

@@ -63,6 +63,7 @@
 pub mod config;
 pub mod detector;
 pub mod level;
+mod ring;
 pub mod segmenter;
 pub mod spikes;
 pub mod split;

@@ -137,7 +137,7 @@ impl Stationarity {
     /// `i`-th newest entry (0 = newest).
     fn back(&self, i: usize) -> &Vector6<f64> {
         let cap = self.window();
-        &self.ring[(self.head + cap - 1 - i) % cap]
+        &self.ring[super::ring::wrap(self.head + cap - 1 - i, cap)]
     }
 
     /// Adds one whitened sample.
@@ -159,7 +159,7 @@ impl Stationarity {
             }
         }
         self.ring[self.head] = *z;
-        self.head = (self.head + 1) % cap;
+        self.head = super::ring::next(self.head, cap);
         self.len += 1;
         self.sums[0] += z;
         self.sum_sq += z.norm_squared();
