@@ -130,7 +130,7 @@ pub(crate) const MAX_PLAIN_FIELDS: usize = 64;
 /// not complete in `bytes`), which the caller then reads the general way.
 ///
 /// Each value is the one [`parse_f64`] gives the field (the same digits
-/// through the same Clinger fast path, `w * 10^0` or `w / 10^k`), so
+/// through the same Clinger fast path, `w` or `w / 10^k`), so
 /// reading a row this way changes no number; the test
 /// `a_plain_row_reads_as_its_fields_do` holds it to that.
 #[inline]
@@ -162,8 +162,9 @@ pub(crate) fn parse_plain_row(bytes: &[u8], delimiter: u8, values: &mut Vec<f64>
         if digits == 0 || digits > 19 || mantissa > MAX_EXACT_INTEGER || values.len() == MAX_PLAIN_FIELDS {
             return None;
         }
+        // `w * 10^0` is `w` itself.
         let magnitude = if fraction_digits == 0 {
-            mantissa as f64 * POWERS_OF_TEN[0]
+            mantissa as f64
         } else {
             mantissa as f64 / POWERS_OF_TEN[fraction_digits]
         };

@@ -338,8 +338,8 @@ impl<R: Read> CsvLogReader<R> {
         let interval_check = (options.time_unit.is_none() && matches!(layout.time, TimeSource::Seconds(_)))
             .then(|| Vec::with_capacity(INTERVALS_CHECKED + 1));
         let pending = header != HeaderSource::Line(first_line);
-        let plain_allowed =
-            matches!(layout.time, TimeSource::Seconds(_) | TimeSource::Rate) && layout.time_fallback.is_none();
+        // (A receive-time fallback exists only for integer stamps.)
+        let plain_allowed = matches!(layout.time, TimeSource::Seconds(_) | TimeSource::Rate);
         Ok(Self {
             reader,
             record,

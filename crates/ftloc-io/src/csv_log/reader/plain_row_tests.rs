@@ -149,14 +149,81 @@ fn a_clean_log_is_read_as_plain_rows_with_the_same_samples() {
 
 #[test]
 fn errors_in_plain_rows_are_those_of_the_general_path() {
-    for (kind, at) in [(19u8, 2500usize), (20, 10), (21, 1200), (22, 2999)] {
+    for (kind, at, problem) in [
+        (19u8, 2500usize, "is beyond any force/torque sensor"),
+        (20, 10, "time"),
+        (21, 1200, "not a number"),
+        (22, 2999, "row has 3 fields, the header has 7"),
+    ] {
         let mut kinds = vec![0u8; 3000];
         kinds[at] = kind;
         let bytes = log("t,fx,fy,fz,tx,ty,tz", 7, ',', &kinds, true);
         same(&bytes, &[1 << 20], &CsvOptions::default());
+        let (text, _) = read(&bytes, &[1 << 20], &CsvOptions::default(), true);
+        // The header is line 1.
+        let error = text.lines().find(|l| l.starts_with("error")).unwrap_or("no error");
+        assert!(error.starts_with(&format!("error: log.csv:{}", at + 2)), "{error}");
+        assert!(error.contains(problem), "{error}");
         // The last line without its break, cut short.
         let bytes = log("t,fx,fy,fz,tx,ty,tz", 7, ',', &kinds, false);
         same(&bytes, &[333], &CsvOptions::default());
+    }
+}
+
+#[test]
+fn bytes_beyond_ascii_are_checked_on_the_general_path() {
+    let kinds = vec![0u8; 300];
+    let text = String::from_utf8(log("t,fx,fy,fz,tx,ty,tz,note", 7, ',', &kinds, true)).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    // A valid UTF-8 note in a column not read: the row is read.
+    lines[100].push_str(",caf\u{e9}");
+    let mut bytes = lines.join("\n").into_bytes();
+    bytes.push(b'\n');
+    let (clean, plain) = read(&bytes, &[1 << 20], &CsvOptions::default(), true);
+    assert!(!clean.contains("error"), "{clean:.300}");
+    assert_eq!(clean.matches("Sample {").count(), 300);
+    assert!(plain >= 290, "{plain}");
+    // A byte that is not UTF-8 in row 51 (line 52).
+    let mut broken = bytes.clone();
+    let row_51 = broken
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| **b == b'\n')
+        .nth(50)
+        .unwrap()
+        .0
+        + 3;
+    broken.insert(row_51, 0xff);
+    same(&broken, &[1 << 20], &CsvOptions::default());
+    let (text, _) = read(&broken, &[1 << 20], &CsvOptions::default(), true);
+    let error = text.lines().find(|l| l.starts_with("error")).unwrap_or("no error");
+    assert!(
+        error.starts_with("error: log.csv:52") && error.contains("UTF-8"),
+        "{error}"
+    );
+}
+
+#[test]
+fn integer_stamps_take_the_general_path_and_read_the_same() {
+    // `t_ns` (integer nanoseconds) and a ROS 2 stamp pair: never plain rows.
+    for header in ["t_ns,fx,fy,fz,tx,ty,tz", "sec,nanosec,fx,fy,fz,tx,ty,tz"] {
+        let text: String = (0..500u64)
+            .map(|k| {
+                let (sec, nanosec) = (1000 + k / 100, 10_000_000 * (k % 100));
+                let time = if header.starts_with("t_ns") {
+                    format!("{}", sec * 1_000_000_000 + nanosec)
+                } else {
+                    format!("{sec},{nanosec}")
+                };
+                format!("{time},-0.5,1.25,-3.0,0.01,0.02,0.03\n")
+            })
+            .collect();
+        let bytes = format!("{header}\n{text}").into_bytes();
+        let (with, plain) = read(&bytes, &[1 << 20], &CsvOptions::default(), true);
+        let (without, _) = read(&bytes, &[1 << 20], &CsvOptions::default(), false);
+        assert_eq!(plain, 0, "{header}");
+        assert_eq!(with, without, "{header}");
+        assert_eq!(with.matches("Sample {").count(), 500, "{header}: {with:.300}");
     }
 }
 
