@@ -354,9 +354,12 @@ fn feed_then_pop_ready_gives_what_push_gives_sample_by_sample() {
         impact.profile = Profile::Impact { peak_n: 20.0 };
         log = log.contact(impact);
     }
-    let samples = log
+    let mut samples = log
         .contact(Contact::press(Point3::new(0.01, 0.0, 0.12), 1.0, 0.3))
         .build(12);
+    // A non-finite sample and a repeated one: skipped, and still answered.
+    samples[700].wrench.force.x = f64::NAN;
+    samples.insert(900, samples[899]);
     let config = LocateConfig {
         noise: Some(sensor.noise()),
         ..LocateConfig::default()
@@ -383,6 +386,7 @@ fn feed_then_pop_ready_gives_what_push_gives_sample_by_sample() {
     assert_eq!(fed.pop_ready(), None);
     assert_eq!(results + queued, 3, "{results} during the log, {queued} at its end");
     assert!(results >= 1);
+    assert_eq!(fed.skipped(), (1, 1));
 }
 
 #[test]
