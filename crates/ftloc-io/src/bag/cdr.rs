@@ -199,7 +199,7 @@ impl<'a> CdrReader<'a> {
     /// Takes `n` bytes aligned to `align` (capped at the largest alignment).
     fn take(&mut self, field: &'static str, size: usize, align: usize) -> Result<&'a [u8], CdrError> {
         let align = align.min(self.encapsulation.max_align).max(1);
-        let pad = (align - self.pos % align) % align;
+        let pad = padding(self.pos, align);
         let start = self.pos + pad;
         let end = start.checked_add(size).filter(|&end| end <= self.body.len());
         match end {
@@ -267,6 +267,21 @@ impl<'a> CdrReader<'a> {
     /// `N` consecutive `float64` (a fixed array or a struct of doubles).
     pub fn read_f64_array<const N: usize>(&mut self, field: &'static str) -> Result<[f64; N], CdrError> {
         let mut out = [0.0; N];
+        // Once the first is aligned, the next ones are too (8 is a multiple
+        // of any alignment up to 8): one check for all, when they all fit.
+        let start = self.pos + padding(self.pos, 8usize.min(self.encapsulation.max_align).max(1));
+        if let Some(bytes) = self.body.get(start..start + 8 * N) {
+            for (v, b) in out.iter_mut().zip(bytes.chunks_exact(8)) {
+                let b: [u8; 8] = [b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]];
+                *v = match self.encapsulation.byte_order {
+                    ByteOrder::Little => f64::from_le_bytes(b),
+                    ByteOrder::Big => f64::from_be_bytes(b),
+                };
+            }
+            self.pos = start + 8 * N;
+            return Ok(out);
+        }
+        // Cut short: one by one, so that the error names where.
         for v in &mut out {
             *v = self.read_f64(field)?;
         }
@@ -341,7 +356,7 @@ impl CdrWriter {
     fn align(&mut self, align: usize) {
         let align = align.min(self.encapsulation.max_align).max(1);
         let pos = self.buf.len() - ENCAPSULATION_HEADER_LEN;
-        let pad = (align - pos % align) % align;
+        let pad = padding(pos, align);
         self.buf.resize(self.buf.len() + pad, 0);
     }
 
@@ -393,9 +408,61 @@ impl CdrWriter {
     }
 }
 
+/// Bytes of padding before offset `pos` to reach a multiple of `align`
+/// (`>= 1`): `(align - pos % align) % align`, with a mask for the powers of
+/// two that CDR's alignments are (a division per primitive read was a
+/// tenth of a bag's decoding).
+#[inline]
+fn padding(pos: usize, align: usize) -> usize {
+    if align.is_power_of_two() {
+        pos.wrapping_neg() & (align - 1)
+    } else {
+        (align - pos % align) % align
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn padding_is_the_remainder_to_the_next_multiple() {
+        for align in 1..=9 {
+            for pos in 0..40 {
+                assert_eq!(padding(pos, align), (align - pos % align) % align, "{pos} to {align}");
+            }
+        }
+    }
+
+    #[test]
+    fn an_array_of_doubles_reads_as_its_doubles_and_a_short_one_names_where() {
+        for enc in [Encapsulation::CDR_LE, Encapsulation::from_id(0x0006).unwrap()] {
+            let mut w = CdrWriter::new(enc);
+            w.write_u8(1);
+            for k in 0..6 {
+                w.write_f64(k as f64 * 0.25 - 1.0);
+            }
+            let bytes = w.into_bytes();
+            let mut r = CdrReader::new(&bytes).unwrap();
+            r.read_u8("a").unwrap();
+            let array: [f64; 6] = r.read_f64_array("w").unwrap();
+            let mut one = CdrReader::new(&bytes).unwrap();
+            one.read_u8("a").unwrap();
+            let singles: Vec<f64> = (0..6).map(|_| one.read_f64("w").unwrap()).collect();
+            assert_eq!(array.to_vec(), singles);
+            assert_eq!(array, [-1.0, -0.75, -0.5, -0.25, 0.0, 0.25]);
+            assert_eq!(r.remaining(), 0);
+            // Cut inside the fifth double: the error is the fifth's.
+            let cut = &bytes[..bytes.len() - 12];
+            let mut r = CdrReader::new(cut).unwrap();
+            r.read_u8("a").unwrap();
+            let mut one = CdrReader::new(cut).unwrap();
+            one.read_u8("a").unwrap();
+            let error = (0..6).map(|_| one.read_f64("w")).find_map(Result::err).unwrap();
+            assert_eq!(r.read_f64_array::<6>("w").unwrap_err(), error);
+            assert!(matches!(error, CdrError::Truncated { .. }));
+        }
+    }
 
     #[test]
     fn alignment_is_counted_after_the_header() {
