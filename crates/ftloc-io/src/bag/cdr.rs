@@ -462,6 +462,15 @@ mod tests {
             assert_eq!(r.read_f64_array::<6>("w").unwrap_err(), error);
             assert!(matches!(error, CdrError::Truncated { .. }));
         }
+        // An array at the very start of the body (offset 0).
+        let mut w = CdrWriter::new(Encapsulation::CDR_LE);
+        for x in [0.5, -2.0, 8.25] {
+            w.write_f64(x);
+        }
+        let bytes = w.into_bytes();
+        let mut r = CdrReader::new(&bytes).unwrap();
+        assert_eq!(r.read_f64_array::<3>("v").unwrap(), [0.5, -2.0, 8.25]);
+        assert_eq!(r.remaining(), 0);
     }
 
     #[test]
