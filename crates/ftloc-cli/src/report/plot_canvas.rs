@@ -2,22 +2,26 @@
 //! PNG it is written to, made for drawing a thousand pictures quickly:
 //!
 //! * [`Picture`]: the pixels as numbers into a table of at most
-//!   [`MAX_COLOURS`] colours, numbered as they first appear (two bytes a
-//!   pixel instead of three, and no colour to find again when the PNG is
-//!   written). Blending a translucent colour over a pixel is a lookup of
-//!   (number, colour, alpha) in a small cache, computed once per distinct
-//!   triple. A picture that needs more colours (the timeline, whose
-//!   translucent envelopes overlap) turns into plain RGB from then on;
+//!   [`MAX_COLOURS`] (256) colours, numbered as they first appear: one
+//!   byte a pixel (the 1.2 MB of a contact picture stay in the cache),
+//!   and no colour to find again when the PNG is written. Blending a
+//!   translucent colour over a pixel is a lookup in that colour's table
+//!   of (number under it, alpha level), computed once per distinct pair.
+//!   When the palette is full, a [`Colours::Snapped`] picture (a contact
+//!   picture) gives a new blend the nearest colour it has (measured: at
+//!   most 0.4 % of a picture's pixels, where many anti-aliased lines
+//!   cross, within two alpha levels of the exact colour), while a [`Colours::Exact`] one (the timeline, whose
+//!   translucent envelopes overlap in thousands of shades) turns into
+//!   plain RGB from then on;
 //! * [`Canvas`], the plotters backend drawing on it: one-pixel lines and
 //!   fills written directly, text from glyphs rasterised once
-//!   ([`super::plot_glyphs`]); the alpha of every partly covered pixel
-//!   (anti-aliased text and lines) is quantised to [`ALPHA_LEVELS`]
-//!   levels, so that a picture has few colours;
+//!   ([`super::plot_glyphs`]), both through a [`Pen`] that finds the
+//!   colour's number and blend table once; the alpha of every partly
+//!   covered pixel (anti-aliased text and lines) is quantised to
+//!   [`ALPHA_LEVELS`] levels, so that a picture has few colours;
 //! * [`write_png`]: an indexed PNG with the Paeth row filter at the fast
-//!   deflate level, or an RGB PNG with adaptive filters. With more than 256
-//!   colours (a contact picture has a few hundred to a few thousand, from
-//!   anti-aliased edges crossing), the 256 most frequent make the palette
-//!   and each rarer one (a few pixels each) takes the nearest of them.
+//!   deflate level (the palette most frequent colour first), or an RGB
+//!   PNG with adaptive filters.
 //!
 //! Blending is plotters' bitmap backend's per-pixel rule (each channel
 //! moves `a/256` of the way to the new colour, truncated), so a picture is
@@ -82,74 +86,121 @@ fn blend(under: [u8; 3], over: [u8; 3], level: u8) -> [u8; 3] {
     std::array::from_fn(|k| blend_channel(under[k], over[k], a))
 }
 
-/// Most distinct colours a [`Picture`] is drawn with by number (a power
-/// of two).
-pub const MAX_COLOURS: usize = 4096;
+/// Most distinct colours a [`Picture`] is drawn with by number: a PNG
+/// palette's 256, one byte a pixel.
+pub const MAX_COLOURS: usize = 256;
+
+/// Colours a blend may add to a [`Colours::Snapped`] picture: the last
+/// few numbers are kept for opaque colours drawn after the blends have
+/// filled the palette (a picture's own colours are a dozen).
+const BLEND_COLOURS: usize = MAX_COLOURS - 32;
+
+/// How a [`Picture`] keeps its colours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Colours {
+    /// Every pixel exact: colour numbers while there are at most
+    /// [`MAX_COLOURS`], RGB from the first colour more (the timeline,
+    /// whose translucent envelopes overlap in thousands of shades).
+    Exact,
+    /// At most [`MAX_COLOURS`], one byte a pixel to the end: a blend
+    /// that would be a new colour once the palette is full takes the
+    /// nearest colour already in it (a few pixels where anti-aliased
+    /// edges cross: the contact pictures).
+    Snapped,
+}
+
+/// No blend computed yet (in a [`BlendTable`]).
+const NO_BLEND: u16 = u16::MAX;
+
+/// The blends of one translucent colour: the number of the colour at each
+/// alpha level over each colour number, computed once each.
+struct BlendTable {
+    colour: Packed,
+    /// Indexed by `under * OPAQUE + level`.
+    ids: Box<[u16; MAX_COLOURS * OPAQUE as usize]>,
+}
+
+/// Blend tables kept per picture (a picture draws a dozen translucent
+/// colours at most; more replace the oldest).
+const BLEND_TABLES: usize = 24;
 
 /// At most [`MAX_COLOURS`] colours, numbered as they are added, with a
-/// table from colour to number and a cache of blends.
+/// table from colour to number and a table of blends per translucent
+/// colour.
 struct Palette {
     /// The colours by number.
     colours: Vec<Packed>,
+    /// The colours by channel (unused numbers far away), for the nearest
+    /// colour in a search the compiler vectorises.
+    channels: [[i32; MAX_COLOURS]; 3],
     /// Open addressing on the packed colour (`EMPTY` is no 24-bit colour).
     keys: Vec<Packed>,
-    ids: Vec<u16>,
+    ids: Vec<u8>,
     /// The last colour looked up and its number (runs of one colour).
-    last: (Packed, u16),
-    /// Direct-mapped cache: (under's number, colour, level) packed with
-    /// [`Palette::blend_key`] and the number of the blend.
-    blends: Vec<(u64, u16)>,
+    last: (Packed, u8),
+    tables: Vec<BlendTable>,
+    /// The table used last.
+    table: usize,
     /// The pixels of each colour, kept as they are drawn (for the PNG
-    /// palette's choice, without counting the picture again).
-    counts: Vec<u32>,
+    /// palette's order, without counting the picture again).
+    counts: [u32; MAX_COLOURS],
+    mode: Colours,
 }
 
 impl Palette {
-    const SLOTS: usize = 2 * MAX_COLOURS;
+    const SLOTS: usize = 4 * MAX_COLOURS;
     const EMPTY: Packed = u32::MAX;
-    const BLEND_SLOTS: usize = 4096;
+    /// Farther from every colour than any other (its square three times fits an `i32`).
+    const FAR: i32 = 1 << 12;
 
     /// A palette of white alone (number 0), of `pixels` pixels.
-    fn white(pixels: usize) -> Self {
+    fn white(pixels: usize, mode: Colours) -> Self {
         let mut palette = Self {
             colours: Vec::with_capacity(MAX_COLOURS),
+            channels: [[Self::FAR; MAX_COLOURS]; 3],
             keys: vec![Self::EMPTY; Self::SLOTS],
             ids: vec![0; Self::SLOTS],
             last: (Self::EMPTY, 0),
-            blends: vec![(u64::MAX, 0); Self::BLEND_SLOTS],
-            counts: vec![0; MAX_COLOURS],
+            tables: Vec::new(),
+            table: 0,
+            counts: [0; MAX_COLOURS],
+            mode,
         };
-        palette.id(0xFF_FFFF);
+        palette.exact(0xFF_FFFF, MAX_COLOURS);
         palette.counts[0] = u32::try_from(pixels).unwrap_or(u32::MAX);
         palette
     }
 
     /// `n` pixels of colour `old` drawn over in colour `new`.
     #[inline]
-    fn recount(&mut self, old: u16, new: u16, n: u32) {
-        // `MAX_COLOURS` is a power of two: the masks spare the bounds checks.
-        self.counts[usize::from(old) & (MAX_COLOURS - 1)] -= n;
-        self.counts[usize::from(new) & (MAX_COLOURS - 1)] += n;
+    fn recount(&mut self, old: u8, new: u8, n: u32) {
+        self.counts[usize::from(old)] -= n;
+        self.counts[usize::from(new)] += n;
     }
 
-    /// The number of `colour`, added if new; `None` when the palette is full.
+    /// The number of `colour`, added if new and the palette has fewer than
+    /// `limit` colours; `None` when it has not.
     #[inline]
-    fn id(&mut self, colour: Packed) -> Option<u16> {
+    fn exact(&mut self, colour: Packed, limit: usize) -> Option<u8> {
         if self.last.0 == colour {
             return Some(self.last.1);
         }
-        let mut slot = (colour.wrapping_mul(0x9E37_79B1) >> 19) as usize % Self::SLOTS;
+        let mut slot = (colour.wrapping_mul(0x9E37_79B1) >> 22) as usize % Self::SLOTS;
         loop {
             if self.keys[slot] == colour {
                 break;
             }
             if self.keys[slot] == Self::EMPTY {
-                if self.colours.len() == MAX_COLOURS {
+                let n = self.colours.len();
+                if n >= limit {
                     return None;
                 }
                 self.keys[slot] = colour;
-                self.ids[slot] = self.colours.len() as u16;
+                self.ids[slot] = n as u8;
                 self.colours.push(colour);
+                for (k, v) in unpack(colour).into_iter().enumerate() {
+                    self.channels[k][n] = i32::from(v);
+                }
                 break;
             }
             slot = (slot + 1) % Self::SLOTS;
@@ -158,98 +209,148 @@ impl Palette {
         Some(self.ids[slot])
     }
 
-    fn blend_key(under: u16, colour: Packed, level: u8) -> u64 {
-        u64::from(under) | u64::from(colour) << 16 | u64::from(level) << 40
+    /// The number of opaque `colour`; `None` when it is new, the palette
+    /// full and the picture [`Colours::Exact`].
+    #[inline]
+    fn opaque(&mut self, colour: Packed) -> Option<u8> {
+        match self.exact(colour, MAX_COLOURS) {
+            None if self.mode == Colours::Snapped => Some(self.nearest(colour)),
+            id => id,
+        }
     }
 
-    /// The number of `colour` at alpha `level` blended over colour number
-    /// `under`; `None` when the blend is a new colour and the palette is full.
-    #[inline]
-    fn blended(&mut self, under: u16, colour: Packed, level: u8) -> Option<u16> {
-        let key = Self::blend_key(under, colour, level);
-        let slot = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 52) as usize;
-        let (cached, id) = self.blends[slot];
-        if cached == key {
-            return Some(id);
+    /// The number of the colour nearest `colour` (squared RGB distance;
+    /// the first of equals).
+    #[cold]
+    fn nearest(&self, colour: Packed) -> u8 {
+        let [r, g, b] = unpack(colour).map(i32::from);
+        let [reds, greens, blues] = &self.channels;
+        let mut distances = [0i32; MAX_COLOURS];
+        for p in 0..MAX_COLOURS {
+            let (dr, dg, db) = (reds[p] - r, greens[p] - g, blues[p] - b);
+            distances[p] = dr * dr + dg * dg + db * db;
         }
-        // `MAX_COLOURS` is a power of two: the mask spares the bounds check.
-        let mixed = blend(
-            unpack(self.colours[usize::from(under) & (MAX_COLOURS - 1)]),
-            unpack(colour),
-            level,
-        );
-        let id = self.id(pack((mixed[0], mixed[1], mixed[2])))?;
-        self.blends[slot] = (key, id);
+        let mut nearest = 0;
+        for p in 1..MAX_COLOURS {
+            if distances[p] < distances[nearest] {
+                nearest = p;
+            }
+        }
+        nearest as u8
+    }
+
+    /// The blend table of `colour`, made if new.
+    #[inline]
+    fn table_of(&mut self, colour: Packed) -> usize {
+        if self.tables.get(self.table).is_some_and(|t| t.colour == colour) {
+            return self.table;
+        }
+        self.table = match self.tables.iter().position(|t| t.colour == colour) {
+            Some(i) => i,
+            None => self.new_table(colour),
+        };
+        self.table
+    }
+
+    #[cold]
+    fn new_table(&mut self, colour: Packed) -> usize {
+        let table = BlendTable {
+            colour,
+            ids: Box::new([NO_BLEND; MAX_COLOURS * OPAQUE as usize]),
+        };
+        if self.tables.len() < BLEND_TABLES {
+            self.tables.push(table);
+            self.tables.len() - 1
+        } else {
+            // The oldest but the last one used.
+            let i = (self.table + 1) % BLEND_TABLES;
+            self.tables[i] = table;
+            i
+        }
+    }
+
+    /// The number of `colour` at alpha `level` (1 to [`OPAQUE`] - 1)
+    /// blended over colour number `under`; `None` when the blend is a new
+    /// colour, the palette full and the picture [`Colours::Exact`].
+    #[inline]
+    fn blended(&mut self, under: u8, colour: Packed, level: u8) -> Option<u8> {
+        let t = self.table_of(colour);
+        let slot = usize::from(under) * usize::from(OPAQUE) + usize::from(level);
+        let cached = self.tables[t].ids[slot & (MAX_COLOURS * OPAQUE as usize - 1)];
+        if cached != NO_BLEND {
+            return Some(cached as u8);
+        }
+        self.blend_new(t, slot, under, colour, level)
+    }
+
+    #[cold]
+    fn blend_new(&mut self, t: usize, slot: usize, under: u8, colour: Packed, level: u8) -> Option<u8> {
+        let mixed = blend(unpack(self.colours[usize::from(under)]), unpack(colour), level);
+        let mixed = pack((mixed[0], mixed[1], mixed[2]));
+        let id = match self.mode {
+            Colours::Exact => self.exact(mixed, MAX_COLOURS)?,
+            Colours::Snapped => match self.exact(mixed, BLEND_COLOURS) {
+                Some(id) => id,
+                None => self.nearest(mixed),
+            },
+        };
+        self.tables[t].ids[slot] = u16::from(id);
         Some(id)
     }
 
-    /// The PNG palette (RGB triples, at most 256) and each pixel's index
-    /// in it: the 256 most frequent colours of `ids` (ties by colour, so
+    /// The PNG palette (RGB triples) and the number each colour gets in
+    /// it: the colours in use, most frequent first (ties by colour, so
     /// that the palette does not depend on the order the colours were
-    /// drawn in), each other colour the nearest of them.
-    fn reduce(&self, ids: &[u16]) -> (Vec<u8>, Vec<u8>) {
-        let n = self.colours.len();
-        let counts = &self.counts;
-        let mut order: Vec<usize> = (0..n).collect();
-        // Most frequent first, also with 256 colours or fewer: the fast
-        // deflate's fixed codes are shortest for small bytes (measured:
-        // 17 % more bytes over a one-hour log's pictures in the order
-        // the colours were drawn in).
-        order.sort_by_key(|&i| (std::cmp::Reverse(counts[i]), self.colours[i]));
-        let kept = n.min(256);
-        let mut lut = vec![0u8; MAX_COLOURS];
-        let mut colours = Vec::with_capacity(3 * kept);
-        for (p, &i) in order[..kept].iter().enumerate() {
+    /// drawn in).
+    fn png_order(&self) -> (Vec<u8>, [u8; MAX_COLOURS]) {
+        let mut order: Vec<usize> = (0..self.colours.len()).filter(|&i| self.counts[i] > 0).collect();
+        // Most frequent first: the fast deflate's fixed codes are shortest
+        // for small bytes (measured: 17 % more bytes over a one-hour
+        // log's pictures in the order the colours were drawn in).
+        order.sort_by_key(|&i| (std::cmp::Reverse(self.counts[i]), self.colours[i]));
+        let mut lut = [0u8; MAX_COLOURS];
+        let mut colours = Vec::with_capacity(3 * order.len().max(1));
+        for (p, &i) in order.iter().enumerate() {
             lut[i] = p as u8;
             colours.extend_from_slice(&unpack(self.colours[i]));
         }
-        // The palette by channel, for a search the compiler vectorises.
-        let channel = |k: usize| -> [i32; 256] {
-            std::array::from_fn(|i| colours.get(3 * i + k).map_or(1 << 20, |&v| i32::from(v)))
-        };
-        let (reds, greens, blues) = (channel(0), channel(1), channel(2));
-        let mut distances = [0i32; 256];
-        for &i in order[kept..].iter().filter(|&&i| counts[i] > 0) {
-            let [r, g, b] = unpack(self.colours[i]).map(i32::from);
-            for p in 0..256 {
-                let (dr, dg, db) = (reds[p] - r, greens[p] - g, blues[p] - b);
-                distances[p] = dr * dr + dg * dg + db * db;
-            }
-            let mut nearest = 0;
-            for p in 1..256 {
-                if distances[p] < distances[nearest] {
-                    nearest = p;
-                }
-            }
-            lut[i] = nearest as u8;
+        if colours.is_empty() {
+            colours.extend_from_slice(&unpack(self.colours[0]));
         }
-        // Sixteen pixels at a time where they are one colour (most of a
-        // picture), else one by one.
-        let mut indices = vec![0u8; ids.len()];
-        for (out, block) in indices.chunks_mut(16).zip(ids.chunks(16)) {
-            if let Some(id) = one_colour(block) {
-                out.fill(lut[usize::from(id) & (MAX_COLOURS - 1)]);
-            } else {
-                for (o, &i) in out.iter_mut().zip(block) {
-                    *o = lut[usize::from(i) & (MAX_COLOURS - 1)];
-                }
-            }
-        }
-        (colours, indices)
+        (colours, lut)
     }
 }
 
 /// The number of a block of pixels that are all one colour (a fold without
 /// branches, which the compiler vectorises); `None` for a mixed block.
-fn one_colour(block: &[u16]) -> Option<u16> {
+fn one_colour(block: &[u8]) -> Option<u8> {
     let first = *block.first()?;
     (block.iter().fold(0, |acc, &i| acc | (i ^ first)) == 0).then_some(first)
+}
+
+/// Pixels a [`one_colour`] block has.
+const BLOCK: usize = 32;
+
+/// `ids` through `lut` (sixteen pixels at a time where they are one
+/// colour: most of a picture).
+fn renumber(ids: &[u8], lut: &[u8; MAX_COLOURS]) -> Vec<u8> {
+    let mut out = vec![0u8; ids.len()];
+    for (out, block) in out.chunks_mut(BLOCK).zip(ids.chunks(BLOCK)) {
+        if let Some(id) = one_colour(block) {
+            out.fill(lut[usize::from(id)]);
+        } else {
+            for (o, &i) in out.iter_mut().zip(block) {
+                *o = lut[usize::from(i)];
+            }
+        }
+    }
+    out
 }
 
 /// The pixels of a picture: colour numbers while it has at most
 /// [`MAX_COLOURS`] colours, RGB after.
 enum Pixels {
-    Indexed { ids: Vec<u16>, palette: Box<Palette> },
+    Indexed { ids: Vec<u8>, palette: Box<Palette> },
     Rgb(Vec<u8>),
 }
 
@@ -261,15 +362,16 @@ pub struct Picture {
 }
 
 impl Picture {
-    /// A white picture of `(width, height)` pixels.
-    pub fn white((width, height): (u32, u32)) -> Self {
+    /// A white picture of `(width, height)` pixels keeping its colours as
+    /// `mode` says.
+    pub fn white((width, height): (u32, u32), mode: Colours) -> Self {
         let (width, height) = (width as usize, height as usize);
         Self {
             width,
             height,
             pixels: Pixels::Indexed {
                 ids: vec![0; width * height],
-                palette: Box::new(Palette::white(width * height)),
+                palette: Box::new(Palette::white(width * height, mode)),
             },
         }
     }
@@ -307,13 +409,14 @@ impl Picture {
     #[inline]
     fn put(&mut self, i: usize, colour: Packed, level: u8) {
         if let Pixels::Indexed { ids, palette } = &mut self.pixels {
+            let old = ids[i];
             let id = if level >= OPAQUE {
-                palette.id(colour)
+                palette.opaque(colour)
             } else {
-                palette.blended(ids[i], colour, level)
+                palette.blended(old, colour, level)
             };
             if let Some(id) = id {
-                palette.recount(ids[i], id, 1);
+                palette.recount(old, id, 1);
                 ids[i] = id;
                 return;
             }
@@ -339,57 +442,48 @@ impl Picture {
         }
     }
 
+    /// A [`Pen`] of `colour` on this picture, if it is drawn by number
+    /// and [`Colours::Snapped`] (where no pixel turns it to RGB).
+    #[inline]
+    fn pen(&mut self, colour: Packed) -> Option<Pen<'_>> {
+        let width = self.width;
+        let height = self.height;
+        match &mut self.pixels {
+            Pixels::Indexed { ids, palette } if palette.mode == Colours::Snapped => {
+                let table = palette.table_of(colour);
+                let opaque = palette.opaque(colour)?;
+                Some(Pen {
+                    ids,
+                    palette,
+                    table,
+                    opaque,
+                    colour,
+                    width,
+                    height,
+                })
+            }
+            _ => None,
+        }
+    }
+
     /// A one-pixel anti-aliased line from `from` to `to`, neither
-    /// horizontal nor vertical, in `colour` at `alpha`: plotters'
-    /// rasteriser (`plotters_backend::rasterizer::draw_line`, the same
-    /// steps, clipping and coverage: two pixels a column, split by the
-    /// fractional part of the exact ordinate) writing the pixels here
-    /// instead of through the backend's `draw_pixel`.
-    fn line(&mut self, mut from: BackendCoord, mut to: BackendCoord, colour: Packed, alpha: f64) {
-        let steep = (from.0 - to.0).abs() < (from.1 - to.1).abs();
-        if steep {
-            from = (from.1, from.0);
-            to = (to.1, to.0);
-        }
-        if from.0 > to.0 {
-            std::mem::swap(&mut from, &mut to);
-        }
-        let (w, h) = (self.width as i32, self.height as i32);
-        let size_limit = if steep { (h, w) } else { (w, h) };
-        let grad = f64::from(to.1 - from.1) / f64::from(to.0 - from.0);
-        // `floor` without the libm call (no SSE 4.1 in the baseline target).
-        let floor = |v: f64| {
-            let t = v as i64 as f64;
-            if t > v { t - 1.0 } else { t }
-        };
-        let mut put = |(x, y): BackendCoord, b: f64| {
-            let level = alpha_level(alpha * b);
-            if level > 0 {
-                self.put_at(if steep { (y, x) } else { (x, y) }, colour, level);
-            }
-        };
-        let y_step_limit = floor(f64::from(to.1.min(size_limit.1 - 1).max(0) - from.1) / grad) as i32;
-        let batch_start = (f64::from(from.1.min(size_limit.1 - 2).max(0) - from.1) / grad)
-            .abs()
-            .ceil() as i32
-            + from.0;
-        let batch_limit = to.0.min(size_limit.0 - 2).min(from.0 + y_step_limit - 1);
-        let mut y = f64::from(from.1) + f64::from(batch_start - from.0) * grad;
-        for x in batch_start..=batch_limit {
-            let fl = floor(y);
-            put((x, y as i32), 1.0 + fl - y);
-            put((x, y as i32 + 1), y - fl);
-            y += grad;
-        }
-        if to.0 > batch_limit && y < f64::from(to.1) {
-            let x = batch_limit + 1;
-            let fl = floor(y);
-            if 1.0 + fl - y > 1e-5 {
-                put((x, y as i32), 1.0 + fl - y);
-            }
-            if y - fl > 1e-5 && y + 1.0 < f64::from(to.1) {
-                put((x, y as i32 + 1), y - fl);
-            }
+    /// horizontal nor vertical, in `colour` at `alpha` ([`line_pixels`]).
+    fn line(&mut self, from: BackendCoord, to: BackendCoord, colour: Packed, alpha: f64) {
+        let size = (self.width as i32, self.height as i32);
+        if let Some(mut pen) = self.pen(colour) {
+            line_pixels(from, to, size, |p, b| {
+                let level = alpha_level(alpha * b);
+                if level > 0 {
+                    pen.put_at(p, level);
+                }
+            });
+        } else {
+            line_pixels(from, to, size, |p, b| {
+                let level = alpha_level(alpha * b);
+                if level > 0 {
+                    self.put_at(p, colour, level);
+                }
+            });
         }
     }
 
@@ -401,12 +495,12 @@ impl Picture {
         let width = self.width;
         if level >= OPAQUE
             && let Pixels::Indexed { ids, palette } = &mut self.pixels
-            && let Some(id) = palette.id(colour)
+            && let Some(id) = palette.opaque(colour)
         {
             for y in y0..y1 {
                 let span = &mut ids[y * width + x0..y * width + x1];
-                // Sixteen pixels at a time where they are one colour.
-                for block in span.chunks(16) {
+                // A block of pixels at a time where they are one colour.
+                for block in span.chunks(BLOCK) {
                     match one_colour(block) {
                         Some(old) => palette.recount(old, id, block.len() as u32),
                         None => block.iter().for_each(|&old| palette.recount(old, id, 1)),
@@ -420,6 +514,106 @@ impl Picture {
             for i in y * width + x0..y * width + x1 {
                 self.put(i, colour, level);
             }
+        }
+    }
+}
+
+/// The pixels of a one-pixel anti-aliased line from `from` to `to` on a
+/// picture of `size`, neither horizontal nor vertical, each given to
+/// `put` with its coverage (0 to 1): plotters' rasteriser
+/// (`plotters_backend::rasterizer::draw_line`, the same steps, clipping
+/// and coverage: two pixels a column, split by the fractional part of the
+/// exact ordinate), without a backend call per pixel.
+#[inline]
+fn line_pixels(
+    mut from: BackendCoord,
+    mut to: BackendCoord,
+    (w, h): (i32, i32),
+    mut put: impl FnMut(BackendCoord, f64),
+) {
+    let steep = (from.0 - to.0).abs() < (from.1 - to.1).abs();
+    if steep {
+        from = (from.1, from.0);
+        to = (to.1, to.0);
+    }
+    if from.0 > to.0 {
+        std::mem::swap(&mut from, &mut to);
+    }
+    let size_limit = if steep { (h, w) } else { (w, h) };
+    let grad = f64::from(to.1 - from.1) / f64::from(to.0 - from.0);
+    // `floor` without the libm call (no SSE 4.1 in the baseline target).
+    let floor = |v: f64| {
+        let t = v as i64 as f64;
+        if t > v { t - 1.0 } else { t }
+    };
+    let mut put = |(x, y): BackendCoord, b: f64| put(if steep { (y, x) } else { (x, y) }, b);
+    let y_step_limit = floor(f64::from(to.1.min(size_limit.1 - 1).max(0) - from.1) / grad) as i32;
+    let batch_start = (f64::from(from.1.min(size_limit.1 - 2).max(0) - from.1) / grad)
+        .abs()
+        .ceil() as i32
+        + from.0;
+    let batch_limit = to.0.min(size_limit.0 - 2).min(from.0 + y_step_limit - 1);
+    let mut y = f64::from(from.1) + f64::from(batch_start - from.0) * grad;
+    for x in batch_start..=batch_limit {
+        let fl = floor(y);
+        put((x, y as i32), 1.0 + fl - y);
+        put((x, y as i32 + 1), y - fl);
+        y += grad;
+    }
+    if to.0 > batch_limit && y < f64::from(to.1) {
+        let x = batch_limit + 1;
+        let fl = floor(y);
+        if 1.0 + fl - y > 1e-5 {
+            put((x, y as i32), 1.0 + fl - y);
+        }
+        if y - fl > 1e-5 && y + 1.0 < f64::from(to.1) {
+            put((x, y as i32 + 1), y - fl);
+        }
+    }
+}
+
+/// Many pixels of one colour on a [`Colours::Snapped`] picture drawn by
+/// number: the colour's number and blend table found once, and no pixel
+/// that could turn the picture to RGB.
+struct Pen<'a> {
+    ids: &'a mut [u8],
+    palette: &'a mut Palette,
+    table: usize,
+    /// The colour's own number.
+    opaque: u8,
+    colour: Packed,
+    width: usize,
+    height: usize,
+}
+
+impl Pen<'_> {
+    /// Pixel `i` (row-major) at alpha `level` (1 to [`OPAQUE`]).
+    #[inline(always)]
+    fn put(&mut self, i: usize, level: u8) {
+        let old = self.ids[i];
+        let id = if level >= OPAQUE {
+            self.opaque
+        } else {
+            let slot = usize::from(old) * usize::from(OPAQUE) + usize::from(level);
+            let cached = self.palette.tables[self.table].ids[slot & (MAX_COLOURS * OPAQUE as usize - 1)];
+            if cached != NO_BLEND {
+                cached as u8
+            } else {
+                // A snapped picture always has a number for a blend.
+                self.palette
+                    .blend_new(self.table, slot, old, self.colour, level)
+                    .unwrap_or(old)
+            }
+        };
+        self.palette.recount(old, id, 1);
+        self.ids[i] = id;
+    }
+
+    /// `(x, y)` at `level`, if it is inside the picture.
+    #[inline(always)]
+    fn put_at(&mut self, (x, y): BackendCoord, level: u8) {
+        if x >= 0 && y >= 0 && (x as usize) < self.width && (y as usize) < self.height {
+            self.put(y as usize * self.width + x as usize, level);
         }
     }
 }
@@ -550,11 +744,27 @@ impl DrawingBackend for Canvas<'_> {
         };
         let transform: FontTransform = style.transform();
         let rgb = pack(colour.rgb);
+        let (ox, oy) = (dx - min_x, dy - min_y);
+        if embedded && let Some(mut pen) = self.picture.pen(rgb) {
+            // The cached glyphs on a snapped picture: each pixel through
+            // the pen.
+            let alpha = colour.alpha as f32;
+            let drawn = super::plot_glyphs::draw(style.size(), text, |x, y, c| {
+                let level = alpha_level(f64::from(alpha * c));
+                if level > 0 {
+                    let (x, y) = transform.transform(x + ox, y + oy);
+                    pen.put_at((pos.0 + x, pos.1 + y), level);
+                }
+            });
+            if drawn {
+                return Ok(());
+            }
+        }
         let picture = &mut *self.picture;
         let mut put = |x: i32, y: i32, coverage: f64| {
             let level = alpha_level(colour.alpha * coverage);
             if level > 0 {
-                let (x, y) = transform.transform(x + dx - min_x, y + dy - min_y);
+                let (x, y) = transform.transform(x + ox, y + oy);
                 picture.put_at((pos.0 + x, pos.1 + y), rgb, level);
             }
         };
@@ -589,7 +799,7 @@ pub fn write_png(path: &Path, picture: &Picture) -> anyhow::Result<()> {
         encoder.set_compression(png::Compression::Fast);
         let data = match &picture.pixels {
             Pixels::Indexed { ids, palette } => {
-                let (colours, indices) = palette.reduce(ids);
+                let (colours, lut) = palette.png_order();
                 encoder.set_color(png::ColorType::Indexed);
                 encoder.set_palette(colours);
                 // Paeth, against the PNG specification's advice for
@@ -601,7 +811,16 @@ pub fn write_png(path: &Path, picture: &Picture) -> anyhow::Result<()> {
                 // same time within the noise (benches/RESULTS.md).
                 encoder.set_filter(png::FilterType::Paeth);
                 encoder.set_adaptive_filter(png::AdaptiveFilterType::NonAdaptive);
-                std::borrow::Cow::Owned(indices)
+                if lut
+                    .iter()
+                    .take(palette.colours.len())
+                    .enumerate()
+                    .all(|(i, &p)| usize::from(p) == i)
+                {
+                    std::borrow::Cow::Borrowed(ids.as_slice())
+                } else {
+                    std::borrow::Cow::Owned(renumber(ids, &lut))
+                }
             }
             Pixels::Rgb(rgb) => {
                 encoder.set_color(png::ColorType::Rgb);
@@ -617,17 +836,19 @@ pub fn write_png(path: &Path, picture: &Picture) -> anyhow::Result<()> {
     write().map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))
 }
 
-/// Draws with `draw` on a white `size` canvas and writes it to `path`.
+/// Draws with `draw` on a white `size` canvas keeping its colours as
+/// `mode` says and writes it to `path`.
 ///
 /// # Errors
 /// A drawing error or a file that cannot be written, naming the file.
 pub fn render(
     path: &Path,
     size: (u32, u32),
+    mode: Colours,
     draw: impl FnOnce(&Area<'_>) -> Result<(), Box<dyn std::error::Error>>,
 ) -> anyhow::Result<()> {
     super::plots::register_font()?;
-    let mut picture = Picture::white(size);
+    let mut picture = Picture::white(size, mode);
     {
         let root = Canvas::new(&mut picture).into_drawing_area();
         draw(&root).map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;
@@ -655,14 +876,14 @@ mod tests {
 
     #[test]
     fn colours_are_numbered_as_they_appear_and_blends_follow_plotters_rule() {
-        let mut picture = Picture::white((4, 1));
+        let mut picture = Picture::white((4, 1), Colours::Exact);
         picture.put(1, 0x0072B2, OPAQUE);
         picture.put(2, 0x141414, OPAQUE);
         picture.put(3, 0x0072B2, OPAQUE);
         let Pixels::Indexed { ids, palette } = &picture.pixels else {
             panic!("three colours make a palette")
         };
-        assert_eq!(ids, &vec![0u16, 1, 2, 1]);
+        assert_eq!(ids, &vec![0u8, 1, 2, 1]);
         assert_eq!(palette.colours, vec![0xFF_FFFF, 0x0072B2, 0x141414]);
         // Half of blue over white, twice (the second from the cache), and a
         // quarter of black over blue: each channel a/256 of the way,
@@ -681,7 +902,7 @@ mod tests {
     fn one_colour_too_many_turns_the_picture_to_rgb_with_the_same_pixels() {
         let tmp = tempfile::tempdir().unwrap();
         let (w, h) = (80u32, 60u32);
-        let mut picture = Picture::white((w, h));
+        let mut picture = Picture::white((w, h), Colours::Exact);
         let mut expected = vec![255u8; 3 * (w * h) as usize];
         for i in 0..MAX_COLOURS + 100 {
             let colour = (i as u32) << 8 | 7;
@@ -704,7 +925,7 @@ mod tests {
     fn an_indexed_png_decodes_to_the_pictures_pixels() {
         let tmp = tempfile::tempdir().unwrap();
         let (w, h) = (80u32, 60u32);
-        let mut picture = Picture::white((w, h));
+        let mut picture = Picture::white((w, h), Colours::Exact);
         for i in (0..(w * h) as usize).step_by(7) {
             picture.put(i, 0x0072B2, (i % 8 + 1) as u8);
         }
@@ -801,23 +1022,21 @@ mod tests {
         .unwrap();
     }
 
-    #[test]
-    fn the_canvas_draws_what_plotters_bitmap_backend_draws() {
+    /// The scene drawn on a canvas of `size` keeping its colours as `mode` says.
+    fn canvas_scene(size: (u32, u32), mode: Colours) -> Picture {
         crate::report::plots::register_font().unwrap();
-        let size = (300u32, 200u32);
-        let mut picture = Picture::white(size);
+        let mut picture = Picture::white(size, mode);
         {
             let root = Canvas::new(&mut picture).into_drawing_area();
             scene(&root);
         }
-        // The counts kept while drawing are the picture's.
-        let Pixels::Indexed { ids, palette } = &picture.pixels else {
-            panic!("the scene has fewer than {MAX_COLOURS} colours")
-        };
-        let mut counts = vec![0u32; MAX_COLOURS];
-        ids.iter().for_each(|&i| counts[usize::from(i)] += 1);
-        assert_eq!(palette.counts, counts);
-        let ours = picture.to_rgb();
+        picture
+    }
+
+    #[test]
+    fn the_canvas_draws_what_plotters_bitmap_backend_draws() {
+        let size = (300u32, 200u32);
+        let ours = canvas_scene(size, Colours::Exact).to_rgb();
         let mut theirs = vec![255u8; ours.len()];
         {
             let root = Reference(BitMapBackend::with_buffer(&mut theirs, size)).into_drawing_area();
@@ -847,11 +1066,79 @@ mod tests {
     }
 
     #[test]
+    fn a_snapped_picture_keeps_256_colours_and_is_the_exact_one_but_for_a_few_pixels() {
+        let size = (300u32, 200u32);
+        let exact = canvas_scene(size, Colours::Exact);
+        let snapped = canvas_scene(size, Colours::Snapped);
+        // The scene has more colours than a palette holds (so that this
+        // tests the snapping): the exact picture turned to RGB.
+        assert!(!exact.is_indexed());
+        let Pixels::Indexed { ids, palette } = &snapped.pixels else {
+            panic!("a snapped picture stays indexed")
+        };
+        // The blends filled their part of the palette.
+        assert!((BLEND_COLOURS..=MAX_COLOURS).contains(&palette.colours.len()));
+        // The counts kept while drawing are the picture's.
+        let mut counts = [0u32; MAX_COLOURS];
+        ids.iter().for_each(|&i| counts[usize::from(i)] += 1);
+        assert_eq!(palette.counts, counts);
+        // The opaque colours of the scene are exact; the snapped pixels
+        // are blends of anti-aliased edges and overlaps, near the exact
+        // colour.
+        let (a, b) = (exact.to_rgb(), snapped.to_rgb());
+        let distance = |i: usize| -> i32 {
+            (0..3)
+                .map(|k| (i32::from(a[3 * i + k]) - i32::from(b[3 * i + k])).pow(2))
+                .sum()
+        };
+        let differ: Vec<i32> = (0..a.len() / 3).map(distance).filter(|&d| d > 0).collect();
+        assert!(differ.len() * 20 < a.len() / 3, "{} pixels differ", differ.len());
+        // At most two alpha levels of ink on white off (2 × 235 / 8 per
+        // channel): where many translucent lines cross, a blend over a
+        // snapped colour snaps again (the scene's worst is 38).
+        let worst = differ.iter().max().copied().unwrap_or(0);
+        assert!(
+            worst <= 3 * 59 * 59,
+            "a pixel {}/channel off",
+            f64::from(worst / 3).sqrt()
+        );
+        for colour in [[0u8, 114, 178], [20, 20, 20], [245, 229, 237], [0, 158, 115]] {
+            let kept = (0..a.len() / 3)
+                .filter(|&i| a[3 * i..3 * i + 3] == colour)
+                .all(|i| b[3 * i..3 * i + 3] == colour);
+            assert!(kept, "{colour:?}");
+        }
+    }
+
+    #[test]
+    fn an_opaque_colour_after_the_blends_filled_the_palette_is_exact() {
+        let (w, h) = (64u32, 64u32);
+        let mut picture = Picture::white((w, h), Colours::Snapped);
+        // Blends of many colours at two levels: more than the palette holds.
+        for i in 0..(w * h) as usize {
+            let colour = (i as u32).wrapping_mul(0x9E37_79B1) & 0xFF_FFFF;
+            picture.put(i, colour, 3 + (i % 2) as u8);
+        }
+        let Pixels::Indexed { palette, .. } = &picture.pixels else {
+            panic!("a snapped picture stays indexed")
+        };
+        assert_eq!(palette.colours.len(), BLEND_COLOURS);
+        for (i, colour) in [0x0072B2u32, 0xD55E00, 0x141414].into_iter().enumerate() {
+            picture.put(i, colour, OPAQUE);
+            assert_eq!(&picture.to_rgb()[3 * i..3 * i + 3], &unpack(colour));
+        }
+        let path = tempfile::tempdir().unwrap().path().join("full.png");
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        write_png(&path, &picture).unwrap();
+        assert_eq!(decode(&path), (png::ColorType::Indexed, picture.to_rgb()));
+    }
+
+    #[test]
     fn text_from_cached_glyphs_draws_the_same_pixels_again() {
         crate::report::plots::register_font().unwrap();
         let size = (240u32, 120u32);
-        let draw = || {
-            let mut picture = Picture::white(size);
+        let draw = |mode: Colours| {
+            let mut picture = Picture::white(size, mode);
             {
                 let root = Canvas::new(&mut picture).into_drawing_area();
                 let font = ("sans-serif", 15).into_font().color(&RGBColor(20, 20, 20));
@@ -866,9 +1153,12 @@ mod tests {
             }
             picture.to_rgb()
         };
-        let first = draw();
-        let second = draw();
+        // Twice from the cache; by the pen of a snapped picture and pixel by
+        // pixel on an exact one.
+        let first = draw(Colours::Snapped);
+        let second = draw(Colours::Snapped);
         assert_eq!(first, second);
+        assert_eq!(first, draw(Colours::Exact));
         // Ink was drawn, in a few levels of grey.
         let greys: std::collections::HashSet<&[u8]> = first.chunks_exact(3).collect();
         assert!(

@@ -15,8 +15,8 @@ use plotters::prelude::*;
 use super::plot_data::{ContactPlot, PlotData};
 use super::plot_mesh::{MeshOutline, PLANES};
 use super::plot_style::{
-    AXIS_COLOURS, Area, BLUE, Chart, GRID, INK, Mark, SHADE, VERMILLION, columns, draw_envelope, legend_row, padded,
-    render, sig, union,
+    AXIS_COLOURS, Area, BLUE, Chart, Colours, GRID, INK, Mark, SHADE, VERMILLION, columns, draw_envelope, legend_row,
+    padded, render, sig, union,
 };
 use super::plot_timeline::{EPOCH_SECS, wrap};
 
@@ -78,7 +78,7 @@ pub fn draw_contact(
         .filter(|t| t.abs() >= EPOCH_SECS)
         .unwrap_or(0.0);
     let (header_lines, title) = caption(number, plot, contact, json, offset);
-    render(path, CONTACT_SIZE, |root| {
+    render(path, CONTACT_SIZE, Colours::Snapped, |root| {
         let (header, body) = root.split_vertically(ROWS_PX.0);
         header.draw(&Text::new(
             title.clone(),

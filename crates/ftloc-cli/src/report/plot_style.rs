@@ -7,7 +7,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::plot_canvas::Canvas;
-pub use super::plot_canvas::{Area, render};
+pub use super::plot_canvas::{Area, Colours, render};
 use super::plot_data::Bin;
 
 /// Okabe-Ito orange: x components.

@@ -11,7 +11,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::plot_data::{PlotData, channels};
 use super::plot_style::{
-    AXIS_COLOURS, Area, CAPTION_PX, Chart, GRID, INK, LABEL_PX, Mark, SHADE, TITLE_PX, VERMILLION, columns,
+    AXIS_COLOURS, Area, CAPTION_PX, Chart, Colours, GRID, INK, LABEL_PX, Mark, SHADE, TITLE_PX, VERMILLION, columns,
     draw_envelope, legend_row, padded, render, union,
 };
 
@@ -91,7 +91,7 @@ pub fn draw_timeline(path: &Path, data: &PlotData, json: &LocateJson) -> anyhow:
             String::new()
         }
     );
-    render(path, TIMELINE_SIZE, |root| {
+    render(path, TIMELINE_SIZE, Colours::Exact, |root| {
         let (header, body) = root.split_vertically(104);
         header.draw(&Text::new(
             title.clone(),
