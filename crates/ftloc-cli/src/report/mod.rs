@@ -12,6 +12,7 @@ pub mod plot_data;
 mod plot_glyphs;
 pub mod plot_mesh;
 mod plot_page;
+mod plot_png;
 mod plot_style;
 pub mod plot_timeline;
 mod plots;

@@ -31,7 +31,7 @@
 
 use std::convert::Infallible;
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use plotters::coord::Shift;
@@ -141,9 +141,6 @@ struct Palette {
     tables: Vec<BlendTable>,
     /// The table used last.
     table: usize,
-    /// The pixels of each colour, kept as they are drawn (for the PNG
-    /// palette's order, without counting the picture again).
-    counts: [u32; MAX_COLOURS],
     mode: Colours,
 }
 
@@ -153,8 +150,8 @@ impl Palette {
     /// Farther from every colour than any other (its square three times fits an `i32`).
     const FAR: i32 = 1 << 12;
 
-    /// A palette of white alone (number 0), of `pixels` pixels.
-    fn white(pixels: usize, mode: Colours) -> Self {
+    /// A palette of white alone (number 0).
+    fn white(mode: Colours) -> Self {
         let mut palette = Self {
             colours: Vec::with_capacity(MAX_COLOURS),
             channels: [[Self::FAR; MAX_COLOURS]; 3],
@@ -163,19 +160,10 @@ impl Palette {
             last: (Self::EMPTY, 0),
             tables: Vec::new(),
             table: 0,
-            counts: [0; MAX_COLOURS],
             mode,
         };
         palette.exact(0xFF_FFFF, MAX_COLOURS);
-        palette.counts[0] = u32::try_from(pixels).unwrap_or(u32::MAX);
         palette
-    }
-
-    /// `n` pixels of colour `old` drawn over in colour `new`.
-    #[inline]
-    fn recount(&mut self, old: u8, new: u8, n: u32) {
-        self.counts[usize::from(old)] -= n;
-        self.counts[usize::from(new)] += n;
     }
 
     /// The number of `colour`, added if new and the palette has fewer than
@@ -299,27 +287,40 @@ impl Palette {
     }
 
     /// The PNG palette (RGB triples) and the number each colour gets in
-    /// it: the colours in use, most frequent first (ties by colour, so
-    /// that the palette does not depend on the order the colours were
-    /// drawn in).
-    fn png_order(&self) -> (Vec<u8>, [u8; MAX_COLOURS]) {
-        let mut order: Vec<usize> = (0..self.colours.len()).filter(|&i| self.counts[i] > 0).collect();
+    /// it: most frequent first, as counted on every [`SAMPLE_ROWS`]th row
+    /// of `ids` (rows of `width`), ties by colour (so that the palette
+    /// does not depend on the order the colours were drawn in).
+    fn png_order(&self, ids: &[u8], width: usize) -> (Vec<u8>, [u8; MAX_COLOURS]) {
+        let mut counts = [0u32; MAX_COLOURS];
+        for row in ids.chunks_exact(width.max(1)).step_by(SAMPLE_ROWS) {
+            for block in row.chunks(BLOCK) {
+                match one_colour(block) {
+                    Some(id) => counts[usize::from(id)] += block.len() as u32,
+                    None => block.iter().for_each(|&id| counts[usize::from(id)] += 1),
+                }
+            }
+        }
+        let mut order: Vec<usize> = (0..self.colours.len()).collect();
         // Most frequent first: the fast deflate's fixed codes are shortest
-        // for small bytes (measured: 17 % more bytes over a one-hour
+        // for small bytes (measured: 15 % more bytes over a 10-minute
         // log's pictures in the order the colours were drawn in).
-        order.sort_by_key(|&i| (std::cmp::Reverse(self.counts[i]), self.colours[i]));
+        order.sort_by_key(|&i| (std::cmp::Reverse(counts[i]), self.colours[i]));
         let mut lut = [0u8; MAX_COLOURS];
-        let mut colours = Vec::with_capacity(3 * order.len().max(1));
+        let mut colours = Vec::with_capacity(3 * order.len());
         for (p, &i) in order.iter().enumerate() {
             lut[i] = p as u8;
             colours.extend_from_slice(&unpack(self.colours[i]));
         }
-        if colours.is_empty() {
-            colours.extend_from_slice(&unpack(self.colours[0]));
-        }
         (colours, lut)
     }
 }
+
+/// The PNG palette's order is counted on every this many rows of a
+/// picture: an approximate order compresses as well as the exact one
+/// (the 299 pictures of a 10-minute press log: 47.3 MB counting every
+/// row, 47.1 every 4th, 47.4 every 8th, 47.3 every 16th), and counting
+/// while drawing cost more than the lines' pixels themselves.
+const SAMPLE_ROWS: usize = 8;
 
 /// The number of a block of pixels that are all one colour (a fold without
 /// branches, which the compiler vectorises); `None` for a mixed block.
@@ -331,27 +332,26 @@ fn one_colour(block: &[u8]) -> Option<u8> {
 /// Pixels a [`one_colour`] block has.
 const BLOCK: usize = 32;
 
-/// `ids` through `lut` (sixteen pixels at a time where they are one
-/// colour: most of a picture).
-fn renumber(ids: &[u8], lut: &[u8; MAX_COLOURS]) -> Vec<u8> {
-    let mut out = vec![0u8; ids.len()];
-    for (out, block) in out.chunks_mut(BLOCK).zip(ids.chunks(BLOCK)) {
-        if let Some(id) = one_colour(block) {
-            out.fill(lut[usize::from(id)]);
-        } else {
-            for (o, &i) in out.iter_mut().zip(block) {
-                *o = lut[usize::from(i)];
-            }
-        }
-    }
-    out
-}
-
 /// The pixels of a picture: colour numbers while it has at most
 /// [`MAX_COLOURS`] colours, RGB after.
 enum Pixels {
     Indexed { ids: Vec<u8>, palette: Box<Palette> },
     Rgb(Vec<u8>),
+}
+
+thread_local! {
+    /// The colour numbers of the last picture drawn on this thread, for
+    /// the next one.
+    static SPARE_IDS: std::cell::Cell<Vec<u8>> = const { std::cell::Cell::new(Vec::new()) };
+}
+
+impl Drop for Picture {
+    fn drop(&mut self) {
+        if let Pixels::Indexed { ids, .. } = &mut self.pixels {
+            let ids = std::mem::take(ids);
+            SPARE_IDS.with(|spare| spare.set(ids));
+        }
+    }
 }
 
 /// A picture being drawn: white at first (module docs).
@@ -366,12 +366,18 @@ impl Picture {
     /// `mode` says.
     pub fn white((width, height): (u32, u32), mode: Colours) -> Self {
         let (width, height) = (width as usize, height as usize);
+        // The last picture's buffer, if this thread drew one: its pages
+        // are mapped already (a new 1.2 MB allocation is mapped and
+        // faulted in anew for each picture).
+        let mut ids = SPARE_IDS.with(|spare| spare.take());
+        ids.clear();
+        ids.resize(width * height, 0);
         Self {
             width,
             height,
             pixels: Pixels::Indexed {
-                ids: vec![0; width * height],
-                palette: Box::new(Palette::white(width * height, mode)),
+                ids,
+                palette: Box::new(Palette::white(mode)),
             },
         }
     }
@@ -416,7 +422,6 @@ impl Picture {
                 palette.blended(old, colour, level)
             };
             if let Some(id) = id {
-                palette.recount(old, id, 1);
                 ids[i] = id;
                 return;
             }
@@ -498,15 +503,7 @@ impl Picture {
             && let Some(id) = palette.opaque(colour)
         {
             for y in y0..y1 {
-                let span = &mut ids[y * width + x0..y * width + x1];
-                // A block of pixels at a time where they are one colour.
-                for block in span.chunks(BLOCK) {
-                    match one_colour(block) {
-                        Some(old) => palette.recount(old, id, block.len() as u32),
-                        None => block.iter().for_each(|&old| palette.recount(old, id, 1)),
-                    }
-                }
-                span.fill(id);
+                ids[y * width + x0..y * width + x1].fill(id);
             }
             return;
         }
@@ -605,7 +602,6 @@ impl Pen<'_> {
                     .unwrap_or(old)
             }
         };
-        self.palette.recount(old, id, 1);
         self.ids[i] = id;
     }
 
@@ -792,16 +788,11 @@ pub type Area<'a> = DrawingArea<Canvas<'a>, Shift>;
 /// The file cannot be created or written.
 pub fn write_png(path: &Path, picture: &Picture) -> anyhow::Result<()> {
     let write = || -> Result<(), Box<dyn std::error::Error>> {
-        let file = BufWriter::with_capacity(1 << 16, File::create(path)?);
+        let mut file = BufWriter::with_capacity(1 << 16, File::create(path)?);
         let (width, height) = picture.size();
-        let mut encoder = png::Encoder::new(file, width, height);
-        encoder.set_depth(png::BitDepth::Eight);
-        encoder.set_compression(png::Compression::Fast);
-        let data = match &picture.pixels {
+        match &picture.pixels {
             Pixels::Indexed { ids, palette } => {
-                let (colours, lut) = palette.png_order();
-                encoder.set_color(png::ColorType::Indexed);
-                encoder.set_palette(colours);
+                let (colours, lut) = palette.png_order(ids, width as usize);
                 // Paeth, against the PNG specification's advice for
                 // palette images (tuned for zlib): the fast deflate codes
                 // runs of zeros best, and the filter turns the shaded
@@ -809,28 +800,20 @@ pub fn write_png(path: &Path, picture: &Picture) -> anyhow::Result<()> {
                 // the 311 pictures of a 10-minute press log: 74.4 MB
                 // without a filter, Sub 65.0, Up 57.5, Paeth 49.5, at the
                 // same time within the noise (benches/RESULTS.md).
-                encoder.set_filter(png::FilterType::Paeth);
-                encoder.set_adaptive_filter(png::AdaptiveFilterType::NonAdaptive);
-                if lut
-                    .iter()
-                    .take(palette.colours.len())
-                    .enumerate()
-                    .all(|(i, &p)| usize::from(p) == i)
-                {
-                    std::borrow::Cow::Borrowed(ids.as_slice())
-                } else {
-                    std::borrow::Cow::Owned(renumber(ids, &lut))
-                }
+                super::plot_png::write_indexed(&mut file, (width, height), ids, &lut, &colours)?;
+                file.flush()?;
             }
             Pixels::Rgb(rgb) => {
+                let mut encoder = png::Encoder::new(file, width, height);
+                encoder.set_depth(png::BitDepth::Eight);
+                encoder.set_compression(png::Compression::Fast);
                 encoder.set_color(png::ColorType::Rgb);
                 encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
-                std::borrow::Cow::Borrowed(rgb.as_slice())
+                let mut writer = encoder.write_header()?;
+                writer.write_image_data(rgb)?;
+                writer.finish()?;
             }
-        };
-        let mut writer = encoder.write_header()?;
-        writer.write_image_data(&data)?;
-        writer.finish()?;
+        }
         Ok(())
     };
     write().map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))
@@ -1073,15 +1056,11 @@ mod tests {
         // The scene has more colours than a palette holds (so that this
         // tests the snapping): the exact picture turned to RGB.
         assert!(!exact.is_indexed());
-        let Pixels::Indexed { ids, palette } = &snapped.pixels else {
+        let Pixels::Indexed { palette, .. } = &snapped.pixels else {
             panic!("a snapped picture stays indexed")
         };
         // The blends filled their part of the palette.
         assert!((BLEND_COLOURS..=MAX_COLOURS).contains(&palette.colours.len()));
-        // The counts kept while drawing are the picture's.
-        let mut counts = [0u32; MAX_COLOURS];
-        ids.iter().for_each(|&i| counts[usize::from(i)] += 1);
-        assert_eq!(palette.counts, counts);
         // The opaque colours of the scene are exact; the snapped pixels
         // are blends of anti-aliased edges and overlaps, near the exact
         // colour.

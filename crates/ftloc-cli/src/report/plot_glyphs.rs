@@ -11,21 +11,63 @@
 
 use std::cell::RefCell;
 use std::collections::HashMap;
-use std::rc::Rc;
+use std::hash::{BuildHasherDefault, Hasher};
 use std::sync::OnceLock;
 
-use ab_glyph::{Font, FontRef, GlyphId, ScaleFont};
+use ab_glyph::{Font, FontRef, GlyphId, PxScale, ScaleFont};
 
-/// A glyph's pixels: offset from the pen (x) and the line's top (y), and
-/// coverage 0 to 1, in the order the rasteriser gives them.
-type Pixels = Rc<Vec<(i16, i16, f32)>>;
+/// A glyph at one size: its id, its advance and its pixels (offset from
+/// the pen (x) and the line's top (y), and coverage 0 to 1, in the order
+/// the rasteriser gives them; those below 1/16 left out: no alpha draws
+/// them, see `plot_canvas::alpha_level`).
+struct Glyph {
+    id: GlyphId,
+    advance: f32,
+    pixels: Vec<(i16, i16, f32)>,
+}
 
-/// Glyphs kept per thread before the cache is emptied (a few sizes of a
-/// few hundred characters are used).
+/// Least coverage of a glyph pixel kept (half an alpha level of
+/// `plot_canvas::ALPHA_LEVELS`).
+const MIN_COVERAGE: f32 = 1.0 / 16.0;
+
+/// Glyphs kept per thread and size before that size's cache is emptied
+/// (a few hundred characters are used).
 const GLYPH_CACHE_MAX: usize = 4096;
 
+/// A multiplicative hash for the small keys of the caches (the standard
+/// hasher costs more than the lookups it guards).
+#[derive(Default)]
+struct MixHasher(u64);
+
+impl Hasher for MixHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(u64::from(v));
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x517C_C1B7_2722_0A95);
+    }
+}
+
+type Map<K, V> = HashMap<K, V, BuildHasherDefault<MixHasher>>;
+
+/// The glyphs and kerning of one size.
+#[derive(Default)]
+struct SizeCache {
+    glyphs: Map<u32, Glyph>,
+    kerning: Map<u32, f32>,
+}
+
 thread_local! {
-    static GLYPHS: RefCell<HashMap<(char, u32), Pixels>> = RefCell::new(HashMap::new());
+    /// Per size (the bits of the `f32` size), its cache.
+    static CACHE: RefCell<Vec<(u32, SizeCache)>> = const { RefCell::new(Vec::new()) };
 }
 
 /// The embedded font, parsed once; `None` if it cannot be read.
@@ -35,30 +77,34 @@ fn font() -> Option<&'static FontRef<'static>> {
         .as_ref()
 }
 
-/// The layout box of `text` at `size_px`, as plotters estimates it: the
-/// sum of the advances and kerning, and `size / 1.24` high.
-pub fn layout_box(size_px: f64, text: &str) -> Option<((i32, i32), (i32, i32))> {
-    let font = font()?.as_scaled(size_px as f32);
-    let mut width = 0f32;
-    let mut previous: Option<GlyphId> = None;
-    for c in text.chars() {
-        let id = font.glyph_id(c);
-        width += font.h_advance(id);
-        if let Some(p) = previous {
-            width += font.kern(p, id);
+impl SizeCache {
+    /// The glyph of `c` at `size_px`, from the cache or made now.
+    fn glyph(&mut self, font: &FontRef<'static>, size_px: f32, c: char) -> &Glyph {
+        if self.glyphs.len() >= GLYPH_CACHE_MAX && !self.glyphs.contains_key(&u32::from(c)) {
+            self.glyphs.clear();
         }
-        previous = Some(id);
+        self.glyphs
+            .entry(u32::from(c))
+            .or_insert_with(|| make_glyph(font, size_px, c))
     }
-    Some(((0, 0), (width as i32, (size_px / 1.24) as i32)))
+
+    /// The kerning between glyphs `a` and `b`.
+    fn kern(&mut self, font: &FontRef<'static>, size_px: f32, a: GlyphId, b: GlyphId) -> f32 {
+        let key = u32::from(a.0) << 16 | u32::from(b.0);
+        if self.kerning.len() >= GLYPH_CACHE_MAX && !self.kerning.contains_key(&key) {
+            self.kerning.clear();
+        }
+        *self
+            .kerning
+            .entry(key)
+            .or_insert_with(|| font.as_scaled(PxScale::from(size_px)).kern(a, b))
+    }
 }
 
-/// The pixels of `c` at `size_px`, from the cache or made now.
-fn glyph(font: &FontRef<'static>, size_px: f64, c: char) -> Pixels {
-    let key = (c, (size_px as f32).to_bits());
-    if let Some(p) = GLYPHS.with(|g| g.borrow().get(&key).cloned()) {
-        return p;
-    }
-    let scaled = font.as_scaled(size_px as f32);
+/// The glyph of `c` at `size_px`, rasterised.
+fn make_glyph(font: &FontRef<'static>, size_px: f32, c: char) -> Glyph {
+    let scaled = font.as_scaled(size_px);
+    let id = scaled.glyph_id(c);
     let mut pixels = Vec::new();
     if let Some(outline) = scaled.outline_glyph(scaled.scaled_glyph(c)) {
         let bounds = outline.px_bounds();
@@ -66,43 +112,71 @@ fn glyph(font: &FontRef<'static>, size_px: f64, c: char) -> Pixels {
         // (plotters 0.3.7 puts it at the pen, which shifts every glyph by
         // its bearing: "a n d" for "and").
         let x_shift = bounds.min.x as i32;
-        let y_shift = ((size_px as f32) / 2.0 + bounds.min.y) as i32;
+        let y_shift = (size_px / 2.0 + bounds.min.y) as i32;
         outline.draw(|x, y, coverage| {
-            pixels.push(((x as i32 + x_shift) as i16, (y as i32 + y_shift) as i16, coverage));
+            if coverage >= MIN_COVERAGE {
+                pixels.push(((x as i32 + x_shift) as i16, (y as i32 + y_shift) as i16, coverage));
+            }
         });
     }
-    let pixels = Rc::new(pixels);
-    GLYPHS.with(|g| {
-        let mut cache = g.borrow_mut();
-        if cache.len() >= GLYPH_CACHE_MAX {
-            cache.clear();
+    Glyph {
+        id,
+        advance: scaled.h_advance(id),
+        pixels,
+    }
+}
+
+/// Calls `each(glyph, pen)` for every glyph of `text` at `size_px` with
+/// the pen's position (the advances and kerning before it); `false` if
+/// the embedded font cannot be read.
+fn layout(size_px: f64, text: &str, mut each: impl FnMut(&Glyph, f32)) -> bool {
+    let Some(font) = font() else {
+        return false;
+    };
+    let size = size_px as f32;
+    CACHE.with(|cache| {
+        let mut cache = cache.borrow_mut();
+        let index = match cache.iter().position(|(bits, _)| *bits == size.to_bits()) {
+            Some(i) => i,
+            None => {
+                cache.push((size.to_bits(), SizeCache::default()));
+                cache.len() - 1
+            }
+        };
+        let sizes = &mut cache[index].1;
+        let mut pen = 0f32;
+        let mut previous: Option<GlyphId> = None;
+        for c in text.chars() {
+            let id = sizes.glyph(font, size, c).id;
+            if let Some(p) = previous {
+                pen += sizes.kern(font, size, p, id);
+            }
+            previous = Some(id);
+            let glyph = &sizes.glyphs[&u32::from(c)];
+            each(glyph, pen);
+            pen += glyph.advance;
         }
-        cache.insert(key, Rc::clone(&pixels));
     });
-    pixels
+    true
+}
+
+/// The layout box of `text` at `size_px`, as plotters estimates it: the
+/// sum of the advances and kerning, and `size / 1.24` high.
+pub fn layout_box(size_px: f64, text: &str) -> Option<((i32, i32), (i32, i32))> {
+    let mut width = 0f32;
+    layout(size_px, text, |glyph, pen| width = pen + glyph.advance).then_some(())?;
+    Some(((0, 0), (width as i32, (size_px / 1.24) as i32)))
 }
 
 /// Calls `put(x, y, coverage)` for every pixel of `text` at `size_px`
 /// with its pen at `(0, 0)`; `false` if the embedded font cannot be read.
 pub fn draw(size_px: f64, text: &str, mut put: impl FnMut(i32, i32, f32)) -> bool {
-    let Some(font) = font() else {
-        return false;
-    };
-    let scaled = font.as_scaled(size_px as f32);
-    let mut pen = 0f32;
-    let mut previous: Option<char> = None;
-    for c in text.chars() {
-        if let Some(p) = previous {
-            pen += scaled.kern(scaled.glyph_id(p), scaled.glyph_id(c));
-        }
-        previous = Some(c);
+    layout(size_px, text, |glyph, pen| {
         let x_shift = pen as i32;
-        for &(x, y, coverage) in glyph(font, size_px, c).iter() {
+        for &(x, y, coverage) in &glyph.pixels {
             put(i32::from(x) + x_shift, i32::from(y), coverage);
         }
-        pen += scaled.h_advance(scaled.glyph_id(c));
-    }
-    true
+    })
 }
 
 #[cfg(test)]
