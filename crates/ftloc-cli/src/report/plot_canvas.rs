@@ -112,12 +112,20 @@ pub enum Colours {
 /// No blend computed yet (in a [`BlendTable`]).
 const NO_BLEND: u16 = u16::MAX;
 
+/// Slots per colour number in a [`BlendTable`]: every level from 0 (the
+/// number itself) to [`OPAQUE`] (the colour's own number), so that a
+/// pixel is drawn without a branch on its level (a line's levels change
+/// unpredictably from pixel to pixel).
+const LEVEL_SLOTS: usize = 16;
+/// The slots of a [`BlendTable`].
+const TABLE_SLOTS: usize = MAX_COLOURS * LEVEL_SLOTS;
+
 /// The blends of one translucent colour: the number of the colour at each
 /// alpha level over each colour number, computed once each.
 struct BlendTable {
     colour: Packed,
-    /// Indexed by `under * OPAQUE + level`.
-    ids: Box<[u16; MAX_COLOURS * OPAQUE as usize]>,
+    /// Indexed by `under * LEVEL_SLOTS + level`.
+    ids: Box<[u16; TABLE_SLOTS]>,
 }
 
 /// Blend tables kept per picture (a picture draws a dozen translucent
@@ -244,7 +252,7 @@ impl Palette {
     fn new_table(&mut self, colour: Packed) -> usize {
         let table = BlendTable {
             colour,
-            ids: Box::new([NO_BLEND; MAX_COLOURS * OPAQUE as usize]),
+            ids: Box::new([NO_BLEND; TABLE_SLOTS]),
         };
         if self.tables.len() < BLEND_TABLES {
             self.tables.push(table);
@@ -263,16 +271,27 @@ impl Palette {
     #[inline]
     fn blended(&mut self, under: u8, colour: Packed, level: u8) -> Option<u8> {
         let t = self.table_of(colour);
-        let slot = usize::from(under) * usize::from(OPAQUE) + usize::from(level);
-        let cached = self.tables[t].ids[slot & (MAX_COLOURS * OPAQUE as usize - 1)];
+        let slot = usize::from(under) * LEVEL_SLOTS + usize::from(level);
+        let cached = self.tables[t].ids[slot & (TABLE_SLOTS - 1)];
         if cached != NO_BLEND {
             return Some(cached as u8);
         }
         self.blend_new(t, slot, under, colour, level)
     }
 
+    /// [`Palette::blended`] not in the table yet (level 0: `under`
+    /// itself; [`OPAQUE`]: `colour`'s own number).
     #[cold]
     fn blend_new(&mut self, t: usize, slot: usize, under: u8, colour: Packed, level: u8) -> Option<u8> {
+        if level == 0 {
+            self.tables[t].ids[slot] = u16::from(under);
+            return Some(under);
+        }
+        if level >= OPAQUE {
+            let id = self.opaque(colour)?;
+            self.tables[t].ids[slot] = u16::from(id);
+            return Some(id);
+        }
         let mixed = blend(unpack(self.colours[usize::from(under)]), unpack(colour), level);
         let mixed = pack((mixed[0], mixed[1], mixed[2]));
         let id = match self.mode {
@@ -456,12 +475,10 @@ impl Picture {
         match &mut self.pixels {
             Pixels::Indexed { ids, palette } if palette.mode == Colours::Snapped => {
                 let table = palette.table_of(colour);
-                let opaque = palette.opaque(colour)?;
                 Some(Pen {
                     ids,
                     palette,
                     table,
-                    opaque,
                     colour,
                     width,
                     height,
@@ -476,12 +493,10 @@ impl Picture {
     fn line(&mut self, from: BackendCoord, to: BackendCoord, colour: Packed, alpha: f64) {
         let size = (self.width as i32, self.height as i32);
         if let Some(mut pen) = self.pen(colour) {
-            line_pixels(from, to, size, |p, b| {
-                let level = alpha_level(alpha * b);
-                if level > 0 {
-                    pen.put_at(p, level);
-                }
-            });
+            // `alpha_level(alpha * b)` with the clamp done once: `b` is 0
+            // to 1.
+            let alpha8 = alpha.clamp(0.0, 1.0) * ALPHA_LEVELS;
+            line_pixels(from, to, size, |p, b| pen.put_at(p, (alpha8 * b + 0.5) as u8));
         } else {
             line_pixels(from, to, size, |p, b| {
                 let level = alpha_level(alpha * b);
@@ -537,13 +552,29 @@ fn line_pixels(
         std::mem::swap(&mut from, &mut to);
     }
     let size_limit = if steep { (h, w) } else { (w, h) };
+    if steep {
+        line_steps::<true>(from, to, size_limit, &mut put);
+    } else {
+        line_steps::<false>(from, to, size_limit, &mut put);
+    }
+}
+
+/// The steps of [`line_pixels`] from `from` to `to` (`from.0 <= to.0`,
+/// the long axis first; `STEEP`: swapped back for `put`).
+#[inline(always)]
+fn line_steps<const STEEP: bool>(
+    from: BackendCoord,
+    to: BackendCoord,
+    size_limit: (i32, i32),
+    put: &mut impl FnMut(BackendCoord, f64),
+) {
     let grad = f64::from(to.1 - from.1) / f64::from(to.0 - from.0);
     // `floor` without the libm call (no SSE 4.1 in the baseline target).
     let floor = |v: f64| {
         let t = v as i64 as f64;
         if t > v { t - 1.0 } else { t }
     };
-    let mut put = |(x, y): BackendCoord, b: f64| put(if steep { (y, x) } else { (x, y) }, b);
+    let mut put = |(x, y): BackendCoord, b: f64| put(if STEEP { (y, x) } else { (x, y) }, b);
     let y_step_limit = floor(f64::from(to.1.min(size_limit.1 - 1).max(0) - from.1) / grad) as i32;
     let batch_start = (f64::from(from.1.min(size_limit.1 - 2).max(0) - from.1) / grad)
         .abs()
@@ -570,39 +601,33 @@ fn line_pixels(
 }
 
 /// Many pixels of one colour on a [`Colours::Snapped`] picture drawn by
-/// number: the colour's number and blend table found once, and no pixel
-/// that could turn the picture to RGB.
+/// number: the colour's blend table found once, and no pixel that could
+/// turn the picture to RGB.
 struct Pen<'a> {
     ids: &'a mut [u8],
     palette: &'a mut Palette,
     table: usize,
-    /// The colour's own number.
-    opaque: u8,
     colour: Packed,
     width: usize,
     height: usize,
 }
 
 impl Pen<'_> {
-    /// Pixel `i` (row-major) at alpha `level` (1 to [`OPAQUE`]).
+    /// Pixel `i` (row-major) at alpha `level` (0, the pixel unchanged, to
+    /// [`OPAQUE`]), without a branch on the level.
     #[inline(always)]
     fn put(&mut self, i: usize, level: u8) {
         let old = self.ids[i];
-        let id = if level >= OPAQUE {
-            self.opaque
+        let slot = usize::from(old) * LEVEL_SLOTS + usize::from(level);
+        let cached = self.palette.tables[self.table].ids[slot & (TABLE_SLOTS - 1)];
+        self.ids[i] = if cached != NO_BLEND {
+            cached as u8
         } else {
-            let slot = usize::from(old) * usize::from(OPAQUE) + usize::from(level);
-            let cached = self.palette.tables[self.table].ids[slot & (MAX_COLOURS * OPAQUE as usize - 1)];
-            if cached != NO_BLEND {
-                cached as u8
-            } else {
-                // A snapped picture always has a number for a blend.
-                self.palette
-                    .blend_new(self.table, slot, old, self.colour, level)
-                    .unwrap_or(old)
-            }
+            // A snapped picture always has a number for a blend.
+            self.palette
+                .blend_new(self.table, slot & (TABLE_SLOTS - 1), old, self.colour, level)
+                .unwrap_or(old)
         };
-        self.ids[i] = id;
     }
 
     /// `(x, y)` at `level`, if it is inside the picture.
@@ -746,11 +771,8 @@ impl DrawingBackend for Canvas<'_> {
             // the pen.
             let alpha = colour.alpha as f32;
             let drawn = super::plot_glyphs::draw(style.size(), text, |x, y, c| {
-                let level = alpha_level(f64::from(alpha * c));
-                if level > 0 {
-                    let (x, y) = transform.transform(x + ox, y + oy);
-                    pen.put_at((pos.0 + x, pos.1 + y), level);
-                }
+                let (x, y) = transform.transform(x + ox, y + oy);
+                pen.put_at((pos.0 + x, pos.1 + y), alpha_level(f64::from(alpha * c)));
             });
             if drawn {
                 return Ok(());

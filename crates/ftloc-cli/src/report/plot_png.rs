@@ -3,10 +3,10 @@
 //! colour first), the Paeth filter, and the fast deflate the `png` crate
 //! itself uses at `Compression::Fast` (`fdeflate`: fixed codes tuned for
 //! filtered images, runs of zeros as back-references). The `png` crate's
-//! encoder needs the renumbered picture whole and filters it again; this
-//! writes the same kind of file with one 1.2 MB buffer fewer and no pass
-//! over it (benches/RESULTS.md, "Pictures"). Buffers are kept per thread
-//! from one picture to the next.
+//! encoder needs the renumbered picture whole and filters all of it; this
+//! writes the same bytes with one 1.2 MB buffer fewer, and renumbers and
+//! filters only the blocks of a row that differ from the row above (the
+//! others filter to zeros). Measured: benches/RESULTS.md, "Pictures".
 
 use std::cell::RefCell;
 use std::io::Write;
@@ -59,6 +59,57 @@ fn filter_row(row: &[u8], prev: &[u8], out: &mut [u8]) {
     }
 }
 
+/// Row `row` of colour numbers (the row above: `prev`, renumbered:
+/// `prev_renumbered`) renumbered through `lut` into `renumbered` and
+/// filtered with Paeth into `out`, block by block: a block the same as
+/// the one above it, with the same pixel before it, filters to zeros
+/// (each byte predicted by the one above) and is renumbered as the one
+/// above was, so that only the blocks that differ from the row above are
+/// looked up and filtered (most of a picture is the same as the row
+/// above: background, shading, vertical lines).
+fn filter_ids_row(
+    row: &[u8],
+    prev: &[u8],
+    prev_renumbered: &[u8],
+    lut: &[u8; 256],
+    renumbered: &mut [u8],
+    out: &mut [u8],
+) {
+    let n = row.len();
+    assert!(prev.len() == n && prev_renumbered.len() == n && renumbered.len() == n && out.len() == n);
+    let mut start = 0;
+    while start < n {
+        let end = (start + BLOCK).min(n);
+        let same = row[start..end] == prev[start..end] && (start == 0 || row[start - 1] == prev[start - 1]);
+        if same {
+            out[start..end].fill(0);
+            renumbered[start..end].copy_from_slice(&prev_renumbered[start..end]);
+        } else {
+            for (r, &id) in renumbered[start..end].iter_mut().zip(&row[start..end]) {
+                *r = lut[usize::from(id)];
+            }
+            let mut from = start;
+            if start == 0 {
+                // Zeros before the row (PNG specification).
+                out[0] = renumbered[0].wrapping_sub(paeth(0, prev_renumbered[0], 0));
+                from = 1;
+            }
+            for ((o, (x, a)), (b, c)) in out[from..end]
+                .iter_mut()
+                .zip(renumbered[from..end].iter().zip(&renumbered[from - 1..end - 1]))
+                .zip(
+                    prev_renumbered[from..end]
+                        .iter()
+                        .zip(&prev_renumbered[from - 1..end - 1]),
+                )
+            {
+                *o = x.wrapping_sub(paeth(*a, *b, *c));
+            }
+        }
+        start = end;
+    }
+}
+
 /// `ids` through `lut` into `out`.
 fn renumber_row(ids: &[u8], lut: &[u8; 256], out: &mut [u8]) {
     for (out, block) in out.chunks_mut(BLOCK).zip(ids.chunks(BLOCK)) {
@@ -106,13 +157,28 @@ pub fn write_indexed(
         let mut deflate = fdeflate::Compressor::new(&mut *stream)?;
         // The row renumbered, the previous one, the filtered one (its
         // filter byte first).
-        let (mut row, mut prev, mut filtered) = (vec![0u8; w], vec![0u8; w], vec![0u8; w + 1]);
+        let mut filtered = vec![0u8; w + 1];
         filtered[0] = PAETH;
-        for ids_row in ids.chunks_exact(w.max(1)) {
-            renumber_row(ids_row, lut, &mut row);
-            filter_row(&row, &prev, &mut filtered[1..]);
+        // This row and the one above, renumbered.
+        let (mut renumbered, mut prev_renumbered) = (vec![0u8; w], vec![0u8; w]);
+        let mut rows = ids.chunks_exact(w.max(1));
+        if let Some(first) = rows.next() {
+            // The first row against a row of zeros (PNG specification).
+            renumber_row(first, lut, &mut prev_renumbered);
+            filter_row(&prev_renumbered, &renumbered, &mut filtered[1..]);
             deflate.write_data(&filtered)?;
-            std::mem::swap(&mut row, &mut prev);
+        }
+        for (ids_row, prev) in rows.zip(ids.chunks_exact(w.max(1))) {
+            filter_ids_row(
+                ids_row,
+                prev,
+                &prev_renumbered,
+                lut,
+                &mut renumbered,
+                &mut filtered[1..],
+            );
+            deflate.write_data(&filtered)?;
+            std::mem::swap(&mut renumbered, &mut prev_renumbered);
         }
         deflate.finish()?;
         let mut header = Vec::with_capacity(13);
@@ -167,17 +233,29 @@ mod tests {
     fn a_written_picture_decodes_to_its_renumbered_pixels() {
         let (w, h) = (77u32, 41u32);
         // Runs, repeated rows, noise, and every number used.
-        let ids: Vec<u8> = (0..w * h)
-            .map(|i| {
-                let (x, y) = (i % w, i / w);
-                match y % 4 {
-                    0 => (x / 10) as u8,
-                    1 => (x / 10) as u8,
+        // Runs, repeated rows, noise, rows the same as the one above but
+        // for the last pixel of each block (the next block the same, its
+        // left neighbour not), and every number used.
+        let mut ids: Vec<u8> = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let i = y * w + x;
+                let v = match y % 5 {
+                    0 | 1 => (x / 10) as u8,
                     2 => (i.wrapping_mul(2_654_435_761) >> 24) as u8,
-                    _ => (y * 3) as u8,
-                }
-            })
-            .collect();
+                    3 => (y * 3) as u8,
+                    _ => {
+                        let above = ids[(i - w) as usize];
+                        if x as usize % BLOCK == BLOCK - 1 {
+                            above ^ 0x5A
+                        } else {
+                            above
+                        }
+                    }
+                };
+                ids.push(v);
+            }
+        }
         let mut lut = [0u8; 256];
         for (i, l) in lut.iter_mut().enumerate() {
             *l = (255 - i) as u8;
