@@ -8,11 +8,15 @@
 //!   translucent colour over a pixel is a lookup in that colour's table
 //!   of (number under it, alpha level), computed once per distinct pair.
 //!   When the palette is full, a [`Colours::Snapped`] picture (a contact
-//!   picture) gives a new blend the nearest colour it has (measured: at
-//!   most 0.4 % of a picture's pixels, where many anti-aliased lines
-//!   cross, within two alpha levels of the exact colour), while a [`Colours::Exact`] one (the timeline, whose
-//!   translucent envelopes overlap in thousands of shades) turns into
-//!   plain RGB from then on;
+//!   picture) gives a new blend the nearest colour it has, the picture's
+//!   own colours and their blends on the background numbered first
+//!   ([`Picture::seed`]). Measured against the same pictures drawn exact
+//!   (10-minute press log, and the `mesh-straight` one with its mesh):
+//!   1.0 to 1.3 % of the pixels differ, nearly all where many lines of
+//!   action cross, by a median 4 to 5 units a channel (99 % within 26,
+//!   the worst 44: a shade of the same blue). A [`Colours::Exact`]
+//!   picture (the timeline, whose translucent envelopes overlap in
+//!   thousands of shades) turns into plain RGB instead;
 //! * [`Canvas`], the plotters backend drawing on it: one-pixel lines and
 //!   fills written directly, text from glyphs rasterised once
 //!   ([`super::plot_glyphs`]), both through a [`Pen`] that finds the
@@ -398,6 +402,26 @@ impl Picture {
                 ids,
                 palette: Box::new(Palette::white(mode)),
             },
+        }
+    }
+
+    /// Gives each of `colours` and its blends at every alpha level over
+    /// `under` a number now (for a [`Colours::Snapped`] picture: the
+    /// anti-aliased edges of the picture's own colours on its background
+    /// keep their exact colour however many other blends fill the palette
+    /// first; without it, faint edges of the lines of action drawn after
+    /// the traces took the nearest grey).
+    pub fn seed(&mut self, under: RGBColor, colours: &[RGBColor]) {
+        if let Pixels::Indexed { palette, .. } = &mut self.pixels {
+            let under = [under.0, under.1, under.2];
+            for c in colours {
+                let over = [c.0, c.1, c.2];
+                palette.exact(pack((c.0, c.1, c.2)), MAX_COLOURS);
+                for level in 1..OPAQUE {
+                    let mixed = blend(under, over, level);
+                    palette.exact(pack((mixed[0], mixed[1], mixed[2])), BLEND_COLOURS);
+                }
+            }
         }
     }
 
@@ -842,7 +866,9 @@ pub fn write_png(path: &Path, picture: &Picture) -> anyhow::Result<()> {
 }
 
 /// Draws with `draw` on a white `size` canvas keeping its colours as
-/// `mode` says and writes it to `path`.
+/// `mode` says, with the colours of `seeds` ([`Picture::seed`]: each
+/// background and the colours drawn translucent on it), and writes it to
+/// `path`.
 ///
 /// # Errors
 /// A drawing error or a file that cannot be written, naming the file.
@@ -850,10 +876,14 @@ pub fn render(
     path: &Path,
     size: (u32, u32),
     mode: Colours,
+    seeds: &[(RGBColor, &[RGBColor])],
     draw: impl FnOnce(&Area<'_>) -> Result<(), Box<dyn std::error::Error>>,
 ) -> anyhow::Result<()> {
     super::plots::register_font()?;
     let mut picture = Picture::white(size, mode);
+    for &(under, colours) in seeds {
+        picture.seed(under, colours);
+    }
     {
         let root = Canvas::new(&mut picture).into_drawing_area();
         draw(&root).map_err(|e| anyhow::anyhow!("drawing {}: {e}", path.display()))?;

@@ -15,8 +15,8 @@ use plotters::prelude::*;
 use super::plot_data::{ContactPlot, PlotData};
 use super::plot_mesh::{MeshOutline, PLANES};
 use super::plot_style::{
-    AXIS_COLOURS, Area, BLUE, Chart, Colours, GRID, INK, Mark, SHADE, VERMILLION, columns, draw_envelope, legend_row,
-    padded, render, sig, union,
+    AXIS_COLOURS, Area, BLUE, Chart, Colours, GREEN, GRID, INK, Mark, ORANGE, SHADE, SKY_BLUE, VERMILLION, columns,
+    draw_envelope, legend_row, padded, render, sig, union,
 };
 use super::plot_timeline::{EPOCH_SECS, wrap};
 
@@ -46,6 +46,13 @@ const DRAWN_LINES: usize = 75;
 /// The tool mesh's outline: a mid grey, apart from the near-black marks,
 /// the light grid and the colours of the data.
 const MESH: RGBColor = RGBColor(110, 110, 110);
+/// The colours given their numbers first ([`render`]'s seeds): every
+/// colour drawn with anti-aliased edges on the white background, and the
+/// traces and marks on the shaded event.
+const SEEDS: &[(RGBColor, &[RGBColor])] = &[
+    (WHITE, &[ORANGE, SKY_BLUE, GREEN, BLUE, VERMILLION, INK, MESH, BLACK]),
+    (SHADE, &[ORANGE, SKY_BLUE, GREEN, INK]),
+];
 /// Points on an ellipse outline.
 const ELLIPSE_POINTS: usize = 96;
 /// Half-width of a projection panel, in 3-sigma radii of the largest
@@ -78,7 +85,7 @@ pub fn draw_contact(
         .filter(|t| t.abs() >= EPOCH_SECS)
         .unwrap_or(0.0);
     let (header_lines, title) = caption(number, plot, contact, json, offset);
-    render(path, CONTACT_SIZE, Colours::Snapped, |root| {
+    render(path, CONTACT_SIZE, Colours::Snapped, SEEDS, |root| {
         let (header, body) = root.split_vertically(ROWS_PX.0);
         header.draw(&Text::new(
             title.clone(),

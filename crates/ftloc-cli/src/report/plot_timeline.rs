@@ -91,7 +91,7 @@ pub fn draw_timeline(path: &Path, data: &PlotData, json: &LocateJson) -> anyhow:
             String::new()
         }
     );
-    render(path, TIMELINE_SIZE, Colours::Exact, |root| {
+    render(path, TIMELINE_SIZE, Colours::Exact, &[], |root| {
         let (header, body) = root.split_vertically(104);
         header.draw(&Text::new(
             title.clone(),
