@@ -315,16 +315,22 @@ fn a_log_that_starts_inside_a_contact_is_warned_about() {
     );
 }
 
-#[test]
-fn several_events_in_the_start_up_window_all_come_out_in_order() {
-    let sensor = Sensor::default();
-    let mut log = LogBuilder::new(sensor, 0.6);
+/// A `duration_secs` log with two impacts inside the start-up window (at
+/// 0.1 and 0.2 s): both close at the same sample.
+fn two_impacts_at_start_up(sensor: Sensor, duration_secs: f64) -> LogBuilder {
+    let mut log = LogBuilder::new(sensor, duration_secs);
     for (k, start) in [0.1, 0.2].iter().enumerate() {
         let mut impact = Contact::press(Point3::new(0.0, 0.01 * k as f64, 0.15), *start, 0.03);
         impact.profile = Profile::Impact { peak_n: 20.0 };
         log = log.contact(impact);
     }
-    let samples = log.build(11);
+    log
+}
+
+#[test]
+fn several_events_in_the_start_up_window_all_come_out_in_order() {
+    let sensor = Sensor::default();
+    let samples = two_impacts_at_start_up(sensor, 0.6).build(11);
     let config = LocateConfig {
         noise: Some(sensor.noise()),
         ..LocateConfig::default()
@@ -348,13 +354,7 @@ fn feed_then_pop_ready_gives_what_push_gives_sample_by_sample() {
     // a press after it: results queue up, and each one comes out at the
     // same sample through `feed` and `pop_ready` as through `push`.
     let sensor = Sensor::default();
-    let mut log = LogBuilder::new(sensor, 1.6);
-    for (k, start) in [0.1, 0.2].iter().enumerate() {
-        let mut impact = Contact::press(Point3::new(0.0, 0.01 * k as f64, 0.15), *start, 0.03);
-        impact.profile = Profile::Impact { peak_n: 20.0 };
-        log = log.contact(impact);
-    }
-    let mut samples = log
+    let mut samples = two_impacts_at_start_up(sensor, 1.6)
         .contact(Contact::press(Point3::new(0.01, 0.0, 0.12), 1.0, 0.3))
         .build(12);
     // A non-finite sample and a repeated one: skipped, and still answered.

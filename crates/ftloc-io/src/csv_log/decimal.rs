@@ -36,48 +36,70 @@ pub(crate) fn parse_f64(bytes: &[u8]) -> Option<f64> {
     }
 }
 
+/// The sign, digits and point of a decimal: `[+-]digits[.digits]`.
+struct Mantissa {
+    negative: bool,
+    /// The digits as one integer (wrapped beyond 19 digits).
+    value: u64,
+    /// Digits before and after the point.
+    integer_digits: usize,
+    fraction_digits: usize,
+    /// Index of the first byte after them.
+    end: usize,
+}
+
+impl Mantissa {
+    /// Reads `[+-]digits[.digits]` (each part possibly empty) at
+    /// `bytes[start..]`.
+    #[inline(always)]
+    fn read(bytes: &[u8], start: usize) -> Self {
+        let mut i = start;
+        let negative = read_sign(bytes, &mut i);
+        let mut value: u64 = 0;
+        let integer_digits = read_digits(&bytes[i..], &mut value);
+        i += integer_digits;
+        let mut fraction_digits = 0usize;
+        if bytes.get(i) == Some(&b'.') {
+            i += 1;
+            fraction_digits = read_digits(&bytes[i..], &mut value);
+            i += fraction_digits;
+        }
+        Self {
+            negative,
+            value,
+            integer_digits,
+            fraction_digits,
+            end: i,
+        }
+    }
+
+    /// Whether Clinger's fast path can take these digits: 1 to 19 of them
+    /// (19 always fit in a u64, 10^19 - 1 < 2^64; more may have wrapped).
+    #[inline(always)]
+    fn digits_fit(&self) -> bool {
+        let digits = self.integer_digits + self.fraction_digits;
+        digits != 0 && digits <= 19
+    }
+}
+
 /// Clinger's fast path, or `None` when it does not apply (the caller then
 /// asks the standard library).
 #[inline]
 fn fast_path(bytes: &[u8]) -> Option<f64> {
-    let (negative, rest) = match bytes.first()? {
-        b'-' => (true, &bytes[1..]),
-        b'+' => (false, &bytes[1..]),
-        _ => (false, bytes),
-    };
-    let mut mantissa: u64 = 0;
-    let integer_digits = read_digits(rest, &mut mantissa);
-    let mut i = integer_digits;
-    let mut fraction_digits = 0usize;
-    if rest.get(i) == Some(&b'.') {
-        i += 1;
-        fraction_digits = read_digits(&rest[i..], &mut mantissa);
-        i += fraction_digits;
-    }
-    let digits = integer_digits + fraction_digits;
-    // 19 digits always fit in a u64 (10^19 - 1 < 2^64); more may have wrapped.
-    if digits == 0 || digits > 19 {
+    let m = Mantissa::read(bytes, 0);
+    if !m.digits_fit() {
         return None;
     }
-    let mut exponent: i64 = -(fraction_digits as i64);
-    if let Some(&b) = rest.get(i)
+    let (negative, mantissa, mut i) = (m.negative, m.value, m.end);
+    let mut exponent: i64 = -(m.fraction_digits as i64);
+    if let Some(&b) = bytes.get(i)
         && (b == b'e' || b == b'E')
     {
         i += 1;
-        let exponent_negative = match rest.get(i) {
-            Some(b'-') => {
-                i += 1;
-                true
-            }
-            Some(b'+') => {
-                i += 1;
-                false
-            }
-            _ => false,
-        };
+        let exponent_negative = read_sign(bytes, &mut i);
         let start = i;
         let mut value: i64 = 0;
-        while let Some(&b) = rest.get(i) {
+        while let Some(&b) = bytes.get(i) {
             let d = b.wrapping_sub(b'0');
             if d > 9 || i - start >= 4 {
                 break;
@@ -90,7 +112,7 @@ fn fast_path(bytes: &[u8]) -> Option<f64> {
         }
         exponent += if exponent_negative { -value } else { value };
     }
-    if i != rest.len() || mantissa > MAX_EXACT_INTEGER {
+    if i != bytes.len() || mantissa > MAX_EXACT_INTEGER {
         return None;
     }
     let magnitude = if exponent >= 0 {
@@ -99,6 +121,22 @@ fn fast_path(bytes: &[u8]) -> Option<f64> {
         mantissa as f64 / *POWERS_OF_TEN.get(exponent.unsigned_abs() as usize)?
     };
     Some(if negative { -magnitude } else { magnitude })
+}
+
+/// An optional sign at `bytes[*i]` (`i` moved past it): whether it is `-`.
+#[inline(always)]
+fn read_sign(bytes: &[u8], i: &mut usize) -> bool {
+    match bytes.get(*i) {
+        Some(b'-') => {
+            *i += 1;
+            true
+        }
+        Some(b'+') => {
+            *i += 1;
+            false
+        }
+        _ => false,
+    }
 }
 
 /// Appends the decimal digits at the start of `bytes` to `mantissa`
@@ -138,37 +176,18 @@ pub(crate) fn parse_plain_row(bytes: &[u8], delimiter: u8, values: &mut Vec<f64>
     values.clear();
     let mut i = 0usize;
     loop {
-        let negative = match bytes.get(i) {
-            Some(b'-') => {
-                i += 1;
-                true
-            }
-            Some(b'+') => {
-                i += 1;
-                false
-            }
-            _ => false,
-        };
-        let mut mantissa: u64 = 0;
-        let integer_digits = read_digits(&bytes[i..], &mut mantissa);
-        i += integer_digits;
-        let mut fraction_digits = 0usize;
-        if bytes.get(i) == Some(&b'.') {
-            i += 1;
-            fraction_digits = read_digits(&bytes[i..], &mut mantissa);
-            i += fraction_digits;
-        }
-        let digits = integer_digits + fraction_digits;
-        if digits == 0 || digits > 19 || mantissa > MAX_EXACT_INTEGER || values.len() == MAX_PLAIN_FIELDS {
+        let m = Mantissa::read(bytes, i);
+        i = m.end;
+        if !m.digits_fit() || m.value > MAX_EXACT_INTEGER || values.len() == MAX_PLAIN_FIELDS {
             return None;
         }
         // `w * 10^0` is `w` itself.
-        let magnitude = if fraction_digits == 0 {
-            mantissa as f64
+        let magnitude = if m.fraction_digits == 0 {
+            m.value as f64
         } else {
-            mantissa as f64 / POWERS_OF_TEN[fraction_digits]
+            m.value as f64 / POWERS_OF_TEN[m.fraction_digits]
         };
-        values.push(if negative { -magnitude } else { magnitude });
+        values.push(if m.negative { -magnitude } else { magnitude });
         match bytes.get(i) {
             Some(&b) if b == delimiter => i += 1,
             Some(b'\n') => return Some(i + 1),
