@@ -16,7 +16,7 @@ use super::plot_data::{ContactPlot, PlotData};
 use super::plot_mesh::{MeshOutline, PLANES};
 use super::plot_style::{
     AXIS_COLOURS, Area, BLUE, Chart, Colours, GREEN, GRID, INK, Mark, ORANGE, SHADE, SKY_BLUE, VERMILLION, columns,
-    draw_envelope, legend_row, padded, render, sig, union,
+    draw_envelope, legend_row, padded, render, sig, tick_label, union,
 };
 use super::plot_timeline::{EPOCH_SECS, wrap};
 
@@ -236,6 +236,8 @@ fn wrench_panel(area: &Area<'_>, plot: &ContactPlot, frame: &str, offset: f64, t
         .label_style(("sans-serif", LABEL_PX))
         .axis_desc_style(("sans-serif", LABEL_PX))
         .max_light_lines(0)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .bold_line_style(GRID)
         .x_labels(7)
         .y_labels(6)
@@ -393,6 +395,8 @@ fn plane_panel(
         .label_style(("sans-serif", LABEL_PX))
         .axis_desc_style(("sans-serif", LABEL_PX))
         .max_light_lines(0)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .bold_line_style(GRID)
         .x_labels(5)
         .y_labels(5)
@@ -537,6 +541,8 @@ fn residual_panel(area: &Area<'_>, plot: &ContactPlot, data: &PlotData, frame: &
         .label_style(("sans-serif", LABEL_PX))
         .axis_desc_style(("sans-serif", LABEL_PX))
         .max_light_lines(0)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .bold_line_style(GRID)
         .x_labels(10)
         .y_labels(6)

@@ -10,6 +10,17 @@ use super::plot_canvas::Canvas;
 pub use super::plot_canvas::{Area, Colours, render};
 use super::plot_data::Bin;
 
+/// A tick label as plotters writes it ([`RangedCoordf64`]'s formatter: 1
+/// to 5 decimals), but never "-0.0": a tick a rounding error below zero
+/// is labelled as zero.
+pub fn tick_label(value: &f64) -> String {
+    let text = <RangedCoordf64 as plotters::coord::ranged1d::ValueFormatter<f64>>::format(value);
+    match text.strip_prefix('-') {
+        Some(magnitude) if magnitude.bytes().all(|b| b == b'0' || b == b'.') => magnitude.to_owned(),
+        _ => text,
+    }
+}
+
 /// Okabe-Ito orange: x components.
 pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
 /// Okabe-Ito sky blue: y components.
@@ -223,6 +234,18 @@ pub fn sig(v: f64, sig: usize) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tick_labels_are_plotters_own_without_a_negative_zero() {
+        assert_eq!(tick_label(&-1.3e-17), "0.0");
+        assert_eq!(tick_label(&-0.0), "0.0");
+        assert_eq!(tick_label(&0.0), "0.0");
+        assert_eq!(tick_label(&-0.2), "-0.2");
+        assert_eq!(tick_label(&-0.05), "-0.05");
+        assert_eq!(tick_label(&1798.5), "1798.5");
+        assert_eq!(tick_label(&-4.0), "-4.0");
+        assert_eq!(tick_label(&90.0), "90.0");
+    }
 
     #[test]
     fn columns_merge_bins_per_pixel_and_keep_extremes() {

@@ -12,7 +12,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::plot_data::{PlotData, channels};
 use super::plot_style::{
     AXIS_COLOURS, Area, CAPTION_PX, Chart, Colours, GRID, INK, LABEL_PX, Mark, SHADE, TITLE_PX, VERMILLION, columns,
-    draw_envelope, legend_row, padded, render, union,
+    draw_envelope, legend_row, padded, render, tick_label, union,
 };
 
 /// Size of `timeline.png` (pixels).
@@ -215,6 +215,8 @@ fn panel(
         .label_style(("sans-serif", LABEL_PX))
         .axis_desc_style(("sans-serif", CAPTION_PX))
         .max_light_lines(0)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .bold_line_style(GRID)
         .x_labels(12)
         .y_labels(8)
