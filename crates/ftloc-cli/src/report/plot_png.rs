@@ -45,17 +45,28 @@ fn filter_row(row: &[u8], prev: &[u8], out: &mut [u8]) {
         out.fill(0);
         return;
     }
-    let (Some(&first), Some(&up)) = (row.first(), prev.first()) else {
+    filter_span(row, prev, 0..row.len(), out);
+}
+
+/// Bytes `span` of `row` filtered with Paeth against `prev` (the row
+/// above) into the same bytes of `out`; left of the row's first byte is
+/// zero (PNG specification).
+#[inline(always)]
+fn filter_span(row: &[u8], prev: &[u8], span: std::ops::Range<usize>, out: &mut [u8]) {
+    let (mut from, end) = (span.start, span.end);
+    if from >= end {
         return;
-    };
-    out[0] = first.wrapping_sub(paeth(0, up, 0));
-    for (((o, &x), (&a, &b)), &c) in out[1..]
+    }
+    if from == 0 {
+        out[0] = row[0].wrapping_sub(paeth(0, prev[0], 0));
+        from = 1;
+    }
+    for ((o, (x, a)), (b, c)) in out[from..end]
         .iter_mut()
-        .zip(&row[1..])
-        .zip(row.iter().zip(&prev[1..]))
-        .zip(prev.iter())
+        .zip(row[from..end].iter().zip(&row[from - 1..end - 1]))
+        .zip(prev[from..end].iter().zip(&prev[from - 1..end - 1]))
     {
-        *o = x.wrapping_sub(paeth(a, b, c));
+        *o = x.wrapping_sub(paeth(*a, *b, *c));
     }
 }
 
@@ -88,23 +99,7 @@ fn filter_ids_row(
             for (r, &id) in renumbered[start..end].iter_mut().zip(&row[start..end]) {
                 *r = lut[usize::from(id)];
             }
-            let mut from = start;
-            if start == 0 {
-                // Zeros before the row (PNG specification).
-                out[0] = renumbered[0].wrapping_sub(paeth(0, prev_renumbered[0], 0));
-                from = 1;
-            }
-            for ((o, (x, a)), (b, c)) in out[from..end]
-                .iter_mut()
-                .zip(renumbered[from..end].iter().zip(&renumbered[from - 1..end - 1]))
-                .zip(
-                    prev_renumbered[from..end]
-                        .iter()
-                        .zip(&prev_renumbered[from - 1..end - 1]),
-                )
-            {
-                *o = x.wrapping_sub(paeth(*a, *b, *c));
-            }
+            filter_span(renumbered, prev_renumbered, start..end, out);
         }
         start = end;
     }

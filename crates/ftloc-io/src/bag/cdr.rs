@@ -197,9 +197,15 @@ impl<'a> CdrReader<'a> {
     }
 
     /// Takes `n` bytes aligned to `align` (capped at the largest alignment).
+    /// Bytes of padding before a primitive of alignment `align` at the
+    /// current offset (the alignment capped by the encapsulation's).
+    #[inline]
+    fn pad_for(&self, align: usize) -> usize {
+        padding(self.pos, align.min(self.encapsulation.max_align).max(1))
+    }
+
     fn take(&mut self, field: &'static str, size: usize, align: usize) -> Result<&'a [u8], CdrError> {
-        let align = align.min(self.encapsulation.max_align).max(1);
-        let pad = padding(self.pos, align);
+        let pad = self.pad_for(align);
         let start = self.pos + pad;
         let end = start.checked_add(size).filter(|&end| end <= self.body.len());
         match end {
@@ -269,7 +275,7 @@ impl<'a> CdrReader<'a> {
         let mut out = [0.0; N];
         // Once the first is aligned, the next ones are too (8 is a multiple
         // of any alignment up to 8): one check for all, when they all fit.
-        let start = self.pos + padding(self.pos, 8usize.min(self.encapsulation.max_align).max(1));
+        let start = self.pos + self.pad_for(8);
         if let Some(bytes) = self.body.get(start..start + 8 * N) {
             for (v, b) in out.iter_mut().zip(bytes.chunks_exact(8)) {
                 let b: [u8; 8] = [b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]];
