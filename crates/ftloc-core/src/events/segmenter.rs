@@ -1344,6 +1344,15 @@ mod tests {
         Wrench::from_point_force(&point(), &f)
     }
 
+    /// 2.5 s of log: a press from 1.0 to 1.3 s, then the level shifts
+    /// (a twist ramped in over 50 ms at 1.5 s), 0.2 s after the press ends.
+    pub(super) fn press_then_shift(seed: u64) -> Vec<TimedWrench> {
+        let twist = Wrench::new(Vector3::new(2.0, 0.0, 0.0), Vector3::new(0.06, 0.0, 0.0));
+        stream(2.5, seed, &[], |t| {
+            press(t, 1.0, 1.3, 8.0) + twist * ((t - 1.5) / 0.05).clamp(0.0, 1.0)
+        })
+    }
+
     /// Whitened distance of a level from an exact wrench.
     pub(super) fn off(seg: &Segmenter, level: &Level, truth: &Wrench) -> f64 {
         (seg.detector().whitening() * (level.wrench - *truth).to_vector()).norm()
@@ -1695,9 +1704,7 @@ mod tests {
     /// `post_baseline_secs` (at the first sample after the pause).
     #[test]
     fn a_waiting_event_closes_at_a_shift_and_after_a_pause() {
-        let twist = Wrench::new(Vector3::new(2.0, 0.0, 0.0), Vector3::new(0.06, 0.0, 0.0));
-        let wrench = |t: f64| press(t, 1.0, 1.3, 8.0) + twist * ((t - 1.5) / 0.05).clamp(0.0, 1.0);
-        let samples = stream(2.5, 16, &[], wrench);
+        let samples = press_then_shift(16);
         let mut seg = segmenter();
         let out = segment(&mut seg, &samples);
         assert_eq!(out.events.len(), 2, "{:?}", out.summary());

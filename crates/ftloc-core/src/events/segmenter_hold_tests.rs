@@ -5,7 +5,7 @@
 //! detector's active rule, the return distance, and a hold at the end of a
 //! stream.
 
-use super::tests::{noise, off, point, press, segment, segmenter, stream};
+use super::tests::{noise, off, point, press, press_then_shift, segment, segmenter, stream};
 use super::*;
 use crate::test_support::{NoiseSampler, Rng};
 use nalgebra::{Point3, Vector3, Vector6};
@@ -120,6 +120,15 @@ impl Regime {
         active(reference, moments)
     }
 
+    /// This regime with a held force of 5 N across the point's weakest
+    /// direction ([`Self::weakest`], drawn with `seed`), with that sd (m)
+    /// and direction.
+    fn held_across_weakest(self, seed: u64) -> (Self, f64, Vector3<f64>) {
+        let (sd, dir) = self.weakest(seed);
+        let hold_n = dir.cross(&Vector3::new(1.0, 0.0, 0.0)).normalize() * 5.0;
+        (Regime { hold_n, ..self }, sd, dir)
+    }
+
     /// The point's weakest direction (from one way in) and its sd (m)
     /// under the model's noise: the median of the sds the fits of 51 way
     /// ins report along it (they vary by a factor of about 2 on a narrow
@@ -192,10 +201,8 @@ fn a_short_way_in_is_judged_by_the_points_covariance() {
         n_eff: 500.0,
         noise_scale: 1.0,
     };
-    let (sd, dir) = r.weakest(40);
     // A held force across the weakest direction.
-    let hold_n = dir.cross(&Vector3::new(1.0, 0.0, 0.0)).normalize() * 5.0;
-    let r = Regime { hold_n, ..r };
+    let (r, sd, dir) = r.held_across_weakest(40);
     let trials = 300;
     let held = r.held(41, trials, &Vector3::zeros(), &Vector3::zeros());
     assert!(
@@ -265,19 +272,13 @@ fn a_fit_with_model_mismatch_inflates_the_points_covariance_only_upwards() {
         n_eff: 500.0,
         noise_scale: 3.0,
     };
-    let (sd, dir) = base.weakest(60);
-    let hold_n = dir.cross(&Vector3::new(1.0, 0.0, 0.0)).normalize() * 5.0;
-    let r = Regime { hold_n, ..base };
+    let (r, sd, dir) = base.held_across_weakest(60);
     let trials = 300;
     let held = r.held(61, trials, &Vector3::zeros(), &Vector3::zeros());
     assert!(held >= trials - 2, "{held} of {trials} true holds held");
     let held = r.held(62, 100, &(dir * 30.0 * sd), &Vector3::zeros());
     assert!(held <= 3, "{held} of 100 holds 10 true sd off held");
-    let quiet = Regime {
-        hold_n,
-        noise_scale: 0.25,
-        ..base
-    };
+    let quiet = Regime { noise_scale: 0.25, ..r };
     let held = quiet.held(63, 100, &(dir * 3.0 * sd), &Vector3::zeros());
     assert!(held >= 99, "{held} of 100 holds 3 model sd off held");
 }
@@ -447,9 +448,7 @@ fn the_onset_after_a_shift_is_refined_back_to_its_start() {
 /// and those still waiting at the end of the stream are closed there.
 #[test]
 fn waiting_events_are_closed_when_the_level_moves_and_at_the_end() {
-    let twist = Wrench::new(Vector3::new(2.0, 0.0, 0.0), Vector3::new(0.06, 0.0, 0.0));
-    let wrench = |t: f64| press(t, 1.0, 1.3, 8.0) + twist * ((t - 1.5) / 0.05).clamp(0.0, 1.0);
-    let samples = stream(2.5, 93, &[], wrench);
+    let samples = press_then_shift(93);
     let mut seg = segmenter();
     let out = segment(&mut seg, &samples);
     assert_eq!(out.events.len(), 2, "{:?}", out.summary());
